@@ -1,0 +1,379 @@
+r"""Modal analysis of a second-order model (SICOMAT section III.A).
+
+Undamped modes solve the symmetric generalised problem ``K phi = omega^2 M phi``; shapes are
+mass-normalised (``phi^T M phi = 1``). Damped modes are the eigenvalues of the first-order state
+matrix, ``s = -zeta*omega_n +- j*omega_n*sqrt(1 - zeta^2)``, paired with the undamped modes by their
+shapes (MAC).
+
+Methods, chosen by size:
+
+* undamped, all modes: with a diagonal M (every lumped drive train) the problem is scaled to the
+  standard form ``M^-1/2 K M^-1/2``; a banded result (chains) goes to LAPACK's banded solver,
+  otherwise to ``eigh`` (MRRR). This beats a bare ``scipy.linalg.eigh(K, M)``: see benchmarks/modal.py.
+* undamped, lowest ``modes`` of a large model: sparse shift-invert Lanczos (``eigsh``) with a
+  negative shift, so rigid-body modes (singular K) do not break the factorisation.
+* damped, small model: dense ``eig`` of the 2n x 2n state matrix.
+* damped, large model: shift-invert Arnoldi (``eigs``) on the state matrix, applied through one
+  sparse LU of the quadratic pencil ``K + sigma*D + sigma^2*M`` -- exact, unlike projecting D on
+  undamped modes, and never forming the dense 2n x 2n matrix.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import AnalysisError
+from ..models.linear import SecondOrderModel
+
+DENSE_LIMIT = 300  # degrees of freedom above which only the lowest modes are computed by default
+DEFAULT_SPARSE_MODES = 20
+RIGID_TOLERANCE = 1e-10  # omega^2 below this fraction of the stiffest omega^2 counts as zero
+
+
+@dataclass(frozen=True, eq=False)
+class Mode:
+    """One mode.
+
+    Attributes
+    ----------
+    number : int
+        1-based, in increasing frequency.
+    frequency_hz : float
+        Undamped natural frequency [Hz]; exactly 0 for a rigid-body mode.
+    shape : ndarray
+        Mass-normalised shape over the degrees of freedom.
+    participation : ndarray
+        Kinetic-energy fraction of each degree of freedom (sums to 1).
+    damping_ratio : float or None
+        From the paired damped mode; None for rigid-body modes or when no damped mode matches.
+    damped_natural_frequency_hz : float or None
+        ``|s|/(2*pi)`` of the paired damped eigenvalue.
+    """
+
+    number: int
+    frequency_hz: float
+    rigid_body: bool
+    shape: np.ndarray
+    participation: np.ndarray
+    damping_ratio: float | None = None
+    damped_natural_frequency_hz: float | None = None
+
+    def dominant(self, dof_names: tuple[str, ...], threshold: float = 0.2, limit: int = 3) -> list[str]:
+        order = np.argsort(-self.participation)
+        chosen = [dof_names[i] for i in order[:limit] if self.participation[i] >= threshold]
+        return chosen or [dof_names[order[0]]]
+
+
+@dataclass(frozen=True, eq=False)
+class ModalResult:
+    dof_names: tuple[str, ...]
+    dof_units: tuple[str, ...]
+    modes: tuple[Mode, ...]
+    undamped_method: str
+    damped_method: str | None
+    damped_eigenvalues: np.ndarray  # every damped eigenvalue computed (rad/s), one per conjugate pair
+    rigid_body_modes: int
+
+    def first_flexible(self) -> Mode:
+        for mode in self.modes:
+            if not mode.rigid_body:
+                return mode
+        raise AnalysisError("the model has no flexible mode")
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return np.array([m.frequency_hz for m in self.modes])
+
+    def to_dict(self) -> dict:
+        return {
+            "undamped_method": self.undamped_method,
+            "damped_method": self.damped_method,
+            "rigid_body_modes": self.rigid_body_modes,
+            "modes": [
+                {
+                    "number": m.number,
+                    "frequency_hz": m.frequency_hz,
+                    "damped_natural_frequency_hz": m.damped_natural_frequency_hz,
+                    "damping_ratio": m.damping_ratio,
+                    "rigid_body": m.rigid_body,
+                    "participation": dict(zip(self.dof_names, map(float, m.participation))),
+                    "shape": dict(zip(self.dof_names, map(float, m.shape))),
+                }
+                for m in self.modes
+            ],
+        }
+
+    def to_pandas(self):
+        import pandas as pd
+
+        rows = []
+        for m in self.modes:
+            rows.append({
+                "mode": m.number,
+                "frequency [Hz]": m.frequency_hz,
+                "damped natural frequency [Hz]": m.damped_natural_frequency_hz,
+                "damping ratio [-]": m.damping_ratio,
+                "rigid body": m.rigid_body,
+                "dominant": ", ".join(m.dominant(self.dof_names)),
+                **{f"participation {d}": float(p) for d, p in zip(self.dof_names, m.participation)},
+            })
+        return pd.DataFrame(rows).set_index("mode")
+
+
+def _issparse(matrix) -> bool:
+    import scipy.sparse as sp
+
+    return sp.issparse(matrix)
+
+
+def _diagonal(matrix) -> np.ndarray:
+    return matrix.diagonal() if _issparse(matrix) else np.diagonal(matrix).copy()
+
+
+def _diagonal_mass(mass) -> np.ndarray | None:
+    """The diagonal of M if M is diagonal (every lumped drive train), else None."""
+    diag = _diagonal(mass)
+    off = (mass.count_nonzero() if _issparse(mass) else np.count_nonzero(mass)) - np.count_nonzero(diag)
+    return diag if off == 0 else None
+
+
+def _times_mass(mass, diag_mass: np.ndarray | None, vectors: np.ndarray) -> np.ndarray:
+    """``M @ vectors`` without the O(n^3) product when M is diagonal."""
+    if diag_mass is not None:
+        return diag_mass[:, None] * vectors
+    return mass @ vectors
+
+
+def _asymmetry(matrix) -> float:
+    scale = abs(matrix).max() if _issparse(matrix) else np.max(np.abs(matrix))
+    if scale == 0:
+        return 0.0
+    difference = matrix - matrix.T
+    return float((abs(difference).max() if _issparse(matrix) else np.max(np.abs(difference))) / scale)
+
+
+def _bandwidth(matrix: np.ndarray) -> int:
+    rows, cols = np.nonzero(matrix)
+    return int(np.max(np.abs(rows - cols))) if rows.size else 0
+
+
+def _undamped_dense(mass, stiffness, diag_mass) -> tuple[np.ndarray, np.ndarray, str]:
+    import scipy.linalg
+
+    mass = mass.toarray() if _issparse(mass) else mass
+    stiffness = stiffness.toarray() if _issparse(stiffness) else stiffness
+    if diag_mass is not None:
+        scale = 1.0 / np.sqrt(diag_mass)
+        standard = stiffness * scale[:, None] * scale[None, :]
+        n = len(scale)
+        band = _bandwidth(standard)
+        if n > 50 and band <= max(2, n // 20):
+            bands = np.zeros((band + 1, n))
+            for offset in range(band + 1):
+                bands[band - offset, offset:] = np.diagonal(standard, offset)
+            values, vectors = scipy.linalg.eig_banded(bands, lower=False, check_finite=False)
+            method = f"LAPACK banded symmetric eigensolver on M^-1/2 K M^-1/2 (bandwidth {band})"
+        else:
+            values, vectors = scipy.linalg.eigh(standard, check_finite=False, driver="evr")
+            method = "LAPACK eigh (MRRR) on M^-1/2 K M^-1/2"
+        return values, vectors * scale[:, None], method
+    values, vectors = scipy.linalg.eigh(stiffness, mass, check_finite=False)
+    return values, vectors, "LAPACK generalised eigh(K, M)"
+
+
+def _stiffness_scale(mass, stiffness) -> float:
+    ratios = np.abs(_diagonal(stiffness)) / np.abs(_diagonal(mass))
+    scale = float(np.max(ratios)) if ratios.size else 0.0
+    return scale if scale > 0 else 1.0
+
+
+def _undamped_sparse(mass, stiffness, count: int) -> tuple[np.ndarray, np.ndarray, str]:
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    # Negative shift: K - sigma*M is positive definite even with rigid-body modes, and since every
+    # omega^2 >= 0 the eigenvalues nearest sigma are exactly the lowest ones.
+    sigma = -1e-9 * _stiffness_scale(mass, stiffness)
+    values, vectors = spla.eigsh(sp.csc_matrix(stiffness), k=count, M=sp.csc_matrix(mass), sigma=sigma, which="LM")
+    order = np.argsort(values)
+    return values[order], vectors[:, order], f"sparse shift-invert Lanczos (eigsh, sigma={sigma:.3g}) for the lowest {count} modes"
+
+
+def _damped_dense(model: SecondOrderModel) -> tuple[np.ndarray, np.ndarray, str]:
+    import scipy.linalg
+
+    n = model.n_dof
+    dense = [m.toarray() if _issparse(m) else m for m in (model.mass, model.stiffness, model.damping)]
+    minv_k = np.linalg.solve(dense[0], dense[1])
+    minv_d = np.linalg.solve(dense[0], dense[2])
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_d]])
+    values, vectors = scipy.linalg.eig(a, check_finite=False)
+    return values, vectors[:n], "dense eig of the 2n x 2n state matrix"
+
+
+def _damped_sparse(model: SecondOrderModel, count: int) -> tuple[np.ndarray, np.ndarray, str]:
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    n = model.n_dof
+    m = sp.csc_matrix(model.mass)
+    d = sp.csc_matrix(model.damping)
+    k = sp.csc_matrix(model.stiffness)
+    sigma = -1e-9 * np.sqrt(_stiffness_scale(model.mass, model.stiffness))
+    # (A - sigma I)^-1 [y1; y2]: x = Q(sigma)^-1 (-M y2 - (D + sigma M) y1), v = y1 + sigma x
+    lu = spla.splu((k + sigma * d + sigma**2 * m).tocsc())
+    d_sm = (d + sigma * m).tocsr()
+    m_r = m.tocsr()
+
+    def apply(y: np.ndarray) -> np.ndarray:
+        y1, y2 = y[:n], y[n:]
+        x = lu.solve(-(m_r @ y2) - d_sm @ y1)
+        return np.concatenate([x, y1 + sigma * x])
+
+    operator = spla.LinearOperator((2 * n, 2 * n), matvec=apply, dtype=float)
+    want = min(2 * count + 2, 2 * n - 2)
+    inverse, vectors = spla.eigs(operator, k=want, which="LM")
+    values = sigma + 1.0 / inverse
+    return values, vectors[:n], f"shift-invert Arnoldi (eigs) on the state matrix via a sparse LU of K + s*D + s^2*M (s={sigma:.3g})"
+
+
+def _pair(values: np.ndarray, shapes: np.ndarray, undamped: np.ndarray, mass, diag_mass, flexible: list[int]):
+    """Assign each flexible undamped mode the damped eigenvalue whose shape matches best (MAC)."""
+    upper = values.imag > 0  # one of each conjugate pair; real eigenvalues are overdamped / rigid
+    candidates = np.nonzero(upper)[0]
+    if not flexible or candidates.size == 0:
+        return {}
+    x = shapes[:, candidates]
+    phi = undamped[:, flexible]
+    mx = _times_mass(mass, diag_mass, x)
+    cross = np.abs(phi.T @ mx) ** 2
+    norms = np.real(np.sum(x.conj() * mx, axis=0))
+    phi_norms = np.sum(phi * _times_mass(mass, diag_mass, phi), axis=0)
+    mac = cross / (phi_norms[:, None] * norms[None, :])
+    pairs: dict[int, int] = {}
+    used: set[int] = set()
+    for flat in np.argsort(-mac, axis=None):
+        i, j = np.unravel_index(flat, mac.shape)
+        if i in pairs or j in used or mac[i, j] < 0.5:
+            continue
+        pairs[int(i)] = int(candidates[j])
+        used.add(int(j))
+    return {flexible[i]: values[j] for i, j in pairs.items()}
+
+
+def modal_analysis(
+    model: SecondOrderModel,
+    *,
+    modes: int | None = None,
+    damped: bool = True,
+    rigid_body_modes: int | None = None,
+) -> ModalResult:
+    """Natural frequencies, mass-normalised shapes, kinetic-energy participation and damping.
+
+    Parameters
+    ----------
+    model : SecondOrderModel
+        ``M`` symmetric positive definite, ``K`` symmetric positive semi-definite.
+    modes : int, optional
+        Number of lowest modes. Default: all when ``n <= 300``, else the lowest 20 (sparse).
+    damped : bool
+        Also compute damped eigenvalues and pair them with the undamped modes.
+    rigid_body_modes : int, optional
+        Known number of rigid-body modes (a lumped builder counts the trees no spring grounds);
+        otherwise modes with ``omega^2 < 1e-10 * max(K_ii/M_ii)`` are rigid.
+
+    Returns
+    -------
+    ModalResult
+
+    Examples
+    --------
+    Two equal masses on springs k, fixed-free: omega = sqrt(k/m) * (sqrt(5) -+ 1) / 2.
+
+    >>> import numpy as np
+    >>> from mechsim.models.linear import SecondOrderModel
+    >>> m = SecondOrderModel(np.eye(2), np.zeros((2, 2)), np.array([[2.0, -1], [-1, 1]]),
+    ...                      np.zeros((2, 0)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)),
+    ...                      ("a", "b"), ("linear", "linear"))
+    >>> [round(f * 2 * np.pi, 6) for f in modal_analysis(m).frequencies_hz]
+    [0.618034, 1.618034]
+    """
+    n = model.n_dof
+    if n == 0:
+        raise AnalysisError("the model has no degrees of freedom")
+    mass, stiffness = model.mass, model.stiffness
+    if _asymmetry(mass) > 1e-12 or _asymmetry(stiffness) > 1e-12:
+        raise AnalysisError("M and K must be symmetric for undamped modal analysis")
+    if np.any(_diagonal(mass) <= 0):
+        raise AnalysisError("mass matrix is not positive definite")
+    diag_mass = _diagonal_mass(mass)
+    if modes is None:
+        modes = n if n <= DENSE_LIMIT else DEFAULT_SPARSE_MODES
+    modes = min(modes, n)
+    sparse = n > DENSE_LIMIT and modes < n - 1
+    try:
+        if sparse:
+            values, vectors, method = _undamped_sparse(mass, stiffness, modes)
+        else:
+            values, vectors, method = _undamped_dense(mass, stiffness, diag_mass)
+    except np.linalg.LinAlgError as exc:
+        raise AnalysisError(f"undamped eigenproblem failed: {exc}") from None
+    values, vectors = values[:modes], vectors[:, :modes]
+    # mass-normalise (solvers already do; make it exact) and fix the sign: largest entry positive
+    norms = np.sqrt(np.sum(vectors * _times_mass(mass, diag_mass, vectors), axis=0))
+    vectors = vectors / norms
+    signs = np.sign(vectors[np.argmax(np.abs(vectors), axis=0), np.arange(vectors.shape[1])])
+    vectors = vectors * np.where(signs == 0, 1.0, signs)
+    threshold = RIGID_TOLERANCE * _stiffness_scale(mass, stiffness)
+    if rigid_body_modes is None:
+        rigid_count = int(np.sum(values < threshold))
+    else:
+        rigid_count = min(rigid_body_modes, modes)
+    rigid = np.zeros(len(values), dtype=bool)
+    rigid[:rigid_count] = True
+    omega = np.sqrt(np.clip(values, 0.0, None))
+    omega[rigid] = 0.0
+    energy = vectors * _times_mass(mass, diag_mass, vectors)
+    participation = energy / np.sum(energy, axis=0)
+
+    damped_values = np.array([], dtype=complex)
+    damped_method = None
+    paired: dict[int, complex] = {}
+    if damped:
+        try:
+            if sparse:
+                eig_values, eig_shapes, damped_method = _damped_sparse(model, modes)
+            else:
+                eig_values, eig_shapes, damped_method = _damped_dense(model)
+        except (np.linalg.LinAlgError, RuntimeError) as exc:
+            raise AnalysisError(f"damped eigenproblem failed: {exc}") from None
+        flexible = [i for i in range(len(values)) if not rigid[i]]
+        paired = _pair(eig_values, eig_shapes, vectors, mass, diag_mass, flexible)
+        keep = eig_values.imag >= 0
+        damped_values = np.sort_complex(eig_values[keep])
+
+    result_modes = []
+    for i in range(len(values)):
+        s = paired.get(i)
+        result_modes.append(
+            Mode(
+                number=i + 1,
+                frequency_hz=float(omega[i] / (2 * np.pi)),
+                rigid_body=bool(rigid[i]),
+                shape=vectors[:, i].copy(),
+                participation=np.clip(participation[:, i], 0.0, None) if diag_mass is not None else participation[:, i].copy(),
+                damping_ratio=None if s is None else float(-s.real / abs(s)),
+                damped_natural_frequency_hz=None if s is None else float(abs(s) / (2 * np.pi)),
+            )
+        )
+    return ModalResult(
+        dof_names=model.dof_names,
+        dof_units=model.dof_units,
+        modes=tuple(result_modes),
+        undamped_method=method,
+        damped_method=damped_method,
+        damped_eigenvalues=damped_values,
+        rigid_body_modes=rigid_count,
+    )

@@ -1,0 +1,68 @@
+"""The mechsim command line: a thin click group; one module per command; one error funnel.
+
+Commands are imported only when used, so ``mechsim validate`` never pays for matplotlib or
+python-control.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import sys
+
+import click
+
+from .. import __version__
+from .errors import run_guarded
+
+COMMANDS = {
+    "validate": "mechsim.cli.validate:validate",
+    "modal": "mechsim.cli.modal:modal",
+    "run": "mechsim.cli.run:run",
+    "schema": "mechsim.cli.schema:schema",
+}
+
+EPILOG = """\b
+Examples:
+  mechsim validate cases/*.yaml
+  mechsim modal cases/sicomat_5m4s.yaml --modes 5
+  mechsim modal cases/sicomat_5m4s.yaml --json | python -m json.tool
+  mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
+
+Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis failed.
+"""
+
+
+class MechsimGroup(click.Group):
+    """A click group that loads its commands lazily and funnels mechsim errors to exit codes."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str):
+        target = COMMANDS.get(name)
+        if target is None:
+            return None
+        module, attribute = target.split(":")
+        return getattr(importlib.import_module(module), attribute)
+
+    def invoke(self, ctx: click.Context):
+        debug = bool(ctx.params.get("debug"))
+        return run_guarded(lambda: super(MechsimGroup, self).invoke(ctx), debug=debug)
+
+
+@click.group(cls=MechsimGroup, epilog=EPILOG, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(__version__, "--version", prog_name="mechsim")
+@click.option("-v", "--verbose", count=True, help="More log output on stderr (-vv for debug messages).")
+@click.option("-q", "--quiet", is_flag=True, help="Only errors on stderr; no progress.")
+@click.option("--debug", is_flag=True, help="Show Python tracebacks for errors.")
+@click.pass_context
+def main(ctx: click.Context, verbose: int, quiet: bool, debug: bool) -> None:
+    """mechsim: dynamics of mechatronic drive trains from YAML case files.
+
+    A case file describes a system (bodies, couplings, motors, controllers) and the analyses to
+    run on it. Every quantity is SI inside; case files may write units ("5 mm", "3000 rpm").
+    """
+    level = logging.ERROR if quiet else (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
+    logging.basicConfig(level=level, stream=sys.stderr, format="mechsim: %(levelname)s: %(message)s", force=True)
+    ctx.obj = {"debug": debug, "quiet": quiet, "verbose": verbose}

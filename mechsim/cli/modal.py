@@ -1,0 +1,62 @@
+"""``mechsim modal``: natural frequencies, damping and mode participation of a case."""
+
+from __future__ import annotations
+
+import click
+
+from .options import case_argument, json_option
+
+
+@click.command(epilog="""\b
+Examples:
+  mechsim modal cases/sicomat_5m4s.yaml
+  mechsim modal cases/sicomat_5m4s.yaml --modes 3 --json
+  mechsim modal cases/sicomat_2ms.yaml --csv output/2ms_modes.csv
+""")
+@case_argument
+@click.option("--modes", type=click.IntRange(min=1), default=None,
+              help="Number of lowest modes (default: the case's analyses.modal.modes, else all up to 300 DOF).")
+@click.option("--undamped-only", is_flag=True, help="Skip the damped eigenproblem.")
+@json_option
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False, writable=True), default=None,
+              help="Also write the mode table (frequencies, damping, participation) as CSV.")
+def modal(case: str, modes: int | None, undamped_only: bool, as_json: bool, csv_path: str | None) -> None:
+    """Modal analysis of CASE: undamped modes (K phi = w^2 M phi), damping ratios, participation.
+
+    The table lists each mode's frequency in Hz, its damping ratio and the degrees of freedom that
+    carry most of its kinetic energy. Rigid-body modes are marked as such.
+    """
+    from ..analysis.modal import modal_analysis
+    from ..case import load_case
+    from ..io.results import dumps, write_text_atomic
+    from ..models import build_system
+
+    loaded = load_case(case)
+    system = build_system(loaded.model)
+    spec = loaded.analyses.modal
+    if modes is None and spec is not None:
+        modes = spec.modes
+    damped = not undamped_only and (spec.damped if spec is not None else True)
+    result = modal_analysis(system.linear, modes=modes, damped=damped,
+                            rigid_body_modes=getattr(system, "rigid_body_modes", None))
+    if csv_path:
+        write_text_atomic(csv_path, result.to_pandas().to_csv(float_format="%.10g", lineterminator="\n"))
+    if as_json:
+        document = {"case": loaded.name, **result.to_dict()}
+        click.echo(dumps(document), nl=False)
+        return
+    click.echo(format_table(loaded.name, result))
+
+
+def format_table(name: str, result) -> str:
+    lines = [f"Modes of {name} ({len(result.dof_names)} degrees of freedom; {result.undamped_method})"]
+    header = f"{'mode':>4}  {'frequency [Hz]':>14}  {'damping ratio':>13}  dominant degrees of freedom (kinetic energy share)"
+    lines += [header, "-" * len(header)]
+    for m in result.modes:
+        freq = "rigid body" if m.rigid_body else f"{m.frequency_hz:.6g}"
+        zeta = "-" if m.damping_ratio is None else f"{m.damping_ratio:.4g}"
+        shares = ", ".join(f"{d} {100 * m.participation[result.dof_names.index(d)]:.0f} %" for d in m.dominant(result.dof_names))
+        lines.append(f"{m.number:>4}  {freq:>14}  {zeta:>13}  {shares}")
+    if result.damped_method:
+        lines.append(f"damping from: {result.damped_method}")
+    return "\n".join(lines)

@@ -1,0 +1,1 @@
+"""Input and output at the edges: measured data importers, model files, result writers."""

@@ -1,0 +1,501 @@
+"""Lumped drive train (SICOMAT): bodies, couplings, rigid transmissions, friction -> M, D, K.
+
+Every body has its own coordinate ``p_b`` (m or rad). A rigid transmission ties the driven body
+to its driver, ``p_driven = factor * p_driver``; chains of transmissions collapse into one
+degree of freedom ``q`` per tree, with ``p = T q``. Energies written on the body coordinates then
+give the reduced matrices without hand-computing anything:
+
+    M = T^T M_b T    (reflected inertia: J_driven * factor^2 appears on the driver)
+    K = T^T K_b T,   D = T^T D_b T,   B = T^T B_b
+
+A coupling between bodies a and b with ratio (ra, rb) stores the energy ``k/2 (ra p_a - rb p_b)^2``;
+SICOMAT's 2MS example (eqs. 4-9 of the paper) is exactly such a coupling with ratio
+(1/n_belt, 1/R_pinion) between the motor group and the load group.
+
+Builders own physics; they do no I/O. Problems are returned as ``(path, sentence)`` pairs so the
+case loader can attach file lines, and :func:`build_lumped` raises :class:`ModelError` with them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..case.schema import GROUND, CouplingSpec, LumpedModelSpec
+from ..errors import ModelError
+from . import register
+from .linear import UNIT_OF_KIND, SecondOrderModel
+
+Issue = tuple[str, str]
+
+
+@dataclass(frozen=True)
+class Topology:
+    """How bodies map onto degrees of freedom after rigid transmissions are merged."""
+
+    body_names: tuple[str, ...]
+    body_kinds: dict[str, str]
+    dof_of_body: dict[str, int]
+    factor_of_body: dict[str, float]
+    dof_names: tuple[str, ...]
+    dof_kinds: tuple[str, ...]
+    members: tuple[tuple[str, ...], ...]  # bodies of each degree of freedom, driver first
+
+    @property
+    def transform(self) -> np.ndarray:
+        """``T`` with body coordinates ``p = T q``."""
+        t = np.zeros((len(self.body_names), len(self.dof_names)))
+        for i, body in enumerate(self.body_names):
+            t[i, self.dof_of_body[body]] = self.factor_of_body[body]
+        return t
+
+    def body_vector(self, body: str) -> np.ndarray:
+        """Row of ``T`` for one body: ``p_body = row @ q``."""
+        row = np.zeros(len(self.dof_names))
+        if body != GROUND:
+            row[self.dof_of_body[body]] = self.factor_of_body[body]
+        return row
+
+
+def coupling_kind(coupling: CouplingSpec, body_kinds: dict[str, str]) -> str:
+    """Kind of a coupling's elongation: explicit, else that of its second body (first if ground)."""
+    if coupling.kind is not None:
+        return coupling.kind
+    a, b = coupling.between
+    side = b if b != GROUND else a
+    return body_kinds.get(side, "linear")
+
+
+def transmission_factor(kind_driver: str, kind_driven: str, t) -> tuple[float | None, str | None]:
+    """Kinematic factor of a rigid transmission, or an error sentence."""
+    mixed = kind_driver != kind_driven
+    if t.gear_ratio is not None:
+        if kind_driver != "torsional" or kind_driven != "torsional":
+            return None, "gear_ratio joins two rotating bodies (inertia); use radius, pitch or factor otherwise"
+        if t.gear_ratio == 0:
+            return None, "gear_ratio must not be zero"
+        return 1.0 / t.gear_ratio, None
+    if t.radius is not None or t.pitch is not None:
+        key = "radius" if t.radius is not None else "pitch"
+        if not mixed:
+            return None, f"{key} joins a rotating and a translating body; these two are both {kind_driver}"
+        lever = t.radius if t.radius is not None else t.pitch / (2 * math.pi)
+        return (lever if kind_driver == "torsional" else 1.0 / lever), None
+    if t.factor == 0:
+        return None, "factor must not be zero"
+    return t.factor, None
+
+
+def resolve_topology(spec: LumpedModelSpec, prefix: str = "model") -> tuple[Topology | None, list[Issue]]:
+    """Check names and references and merge rigid transmissions into degrees of freedom."""
+    issues: list[Issue] = []
+    names: list[str] = []
+    kinds: dict[str, str] = {}
+    for i, body in enumerate(spec.bodies):
+        path = f"{prefix}.bodies[{i}].name"
+        if body.name == GROUND:
+            issues.append((path, "'ground' is reserved for the fixed frame; choose another name"))
+            continue
+        if any(ch in body.name for ch in " :,[]\t"):
+            issues.append((path, f"body name {body.name!r} must not contain spaces, ':', ',' or brackets"))
+            continue
+        if body.name in kinds:
+            issues.append((path, f"body name {body.name!r} is used twice"))
+            continue
+        names.append(body.name)
+        kinds[body.name] = "linear" if body.mass is not None else "torsional"
+    if not spec.bodies:
+        issues.append((f"{prefix}.bodies", "the model needs at least one body"))
+
+    def known(body: str, path: str, allow_ground: bool = True) -> bool:
+        if body == GROUND:
+            if not allow_ground:
+                issues.append((path, "'ground' cannot be used here"))
+            return allow_ground
+        if body not in kinds:
+            hint = _did_you_mean(body, names)
+            issues.append((path, f"unknown body {body!r}{hint}"))
+            return False
+        return True
+
+    driver_of: dict[str, tuple[str, float]] = {}
+    for i, t in enumerate(spec.transmissions):
+        path = f"{prefix}.transmissions[{i}]"
+        ok = known(t.driver, f"{path}.driver", allow_ground=False) & known(t.driven, f"{path}.driven", allow_ground=False)
+        if not ok:
+            continue
+        if t.driver == t.driven:
+            issues.append((f"{path}.driven", "a body cannot drive itself"))
+            continue
+        if t.driven in driver_of:
+            issues.append((f"{path}.driven", f"body {t.driven!r} is already driven by {driver_of[t.driven][0]!r}; a body has one driver"))
+            continue
+        factor, problem = transmission_factor(kinds[t.driver], kinds[t.driven], t)
+        if problem:
+            key = next(k for k in ("gear_ratio", "radius", "pitch", "factor") if getattr(t, k) is not None)
+            issues.append((f"{path}.{key}", problem))
+            continue
+        driver_of[t.driven] = (t.driver, factor)
+
+    root_of: dict[str, str] = {}
+    factor_of: dict[str, float] = {}
+    for body in names:
+        chain, factor, current = [body], 1.0, body
+        while current in driver_of:
+            current, step = driver_of[current][0], driver_of[current][1]
+            factor *= step
+            if current in chain:
+                issues.append((f"{prefix}.transmissions", f"rigid transmissions form a loop through {' -> '.join(chain + [current])}"))
+                break
+            chain.append(current)
+        root_of[body], factor_of[body] = current, factor
+
+    for i, c in enumerate(spec.couplings):
+        path = f"{prefix}.couplings[{i}].between"
+        a, b = c.between
+        if known(a, f"{path}[0]") & known(b, f"{path}[1]"):
+            if a == b:
+                issues.append((path, "a coupling needs two different ends"))
+            elif a == GROUND and b == GROUND:
+                issues.append((path, "a coupling between ground and ground does nothing"))
+        if c.stiffness == 0 and c.damping == 0:
+            issues.append((f"{prefix}.couplings[{i}]", "coupling has neither stiffness nor damping"))
+        if c.backlash > 0 and c.stiffness == 0:
+            issues.append((f"{prefix}.couplings[{i}].backlash", "backlash needs a contact stiffness on the coupling"))
+    for i, f in enumerate(spec.friction):
+        path = f"{prefix}.friction[{i}]"
+        if f.body is not None:
+            known(f.body, f"{path}.body", allow_ground=False)
+        else:
+            a, b = f.between
+            if known(a, f"{path}.between[0]") & known(b, f"{path}.between[1]") and a == b:
+                issues.append((f"{path}.between", "friction between a body and itself does nothing"))
+        if f.viscous == 0 and f.coulomb == 0:
+            issues.append((path, "friction entry has neither viscous nor coulomb friction"))
+    seen_inputs: set[str] = set()
+    for i, u in enumerate(spec.inputs):
+        path = f"{prefix}.inputs[{i}]"
+        if u.name in seen_inputs:
+            issues.append((f"{path}.name", f"input name {u.name!r} is used twice"))
+        seen_inputs.add(u.name)
+        if u.force_on is not None or u.torque_on is not None:
+            key = "force_on" if u.force_on is not None else "torque_on"
+            body = u.force_on or u.torque_on
+            if known(body, f"{path}.{key}", allow_ground=False):
+                want = "linear" if key == "force_on" else "torsional"
+                if kinds[body] != want:
+                    other = "torque_on" if key == "force_on" else "force_on"
+                    issues.append((f"{path}.{key}", f"body {body!r} is {'rotating' if want == 'linear' else 'translating'}; use {other}"))
+        else:
+            key = "force_between" if u.force_between is not None else "torque_between"
+            a, b = getattr(u, key)
+            if known(a, f"{path}.{key}[0]") & known(b, f"{path}.{key}[1]") and a == b:
+                issues.append((f"{path}.{key}", "an actuator needs two different ends"))
+    seen_outputs: set[str] = set()
+    for i, y in enumerate(spec.outputs):
+        path = f"{prefix}.outputs[{i}]"
+        if y.name in seen_outputs:
+            issues.append((f"{path}.name", f"output name {y.name!r} is used twice"))
+        seen_outputs.add(y.name)
+        key = next(k for k in ("position_of", "velocity_of", "acceleration_of") if getattr(y, k) is not None)
+        known(getattr(y, key), f"{path}.{key}", allow_ground=False)
+    if issues:
+        return None, issues
+
+    roots = [b for b in names if root_of[b] == b]
+    dof_index = {root: i for i, root in enumerate(roots)}
+    members = tuple(tuple(b for b in names if root_of[b] == root) for root in roots)
+    topology = Topology(
+        body_names=tuple(names),
+        body_kinds=kinds,
+        dof_of_body={b: dof_index[root_of[b]] for b in names},
+        factor_of_body=factor_of,
+        dof_names=tuple(roots),
+        dof_kinds=tuple(kinds[r] for r in roots),
+        members=members,
+    )
+    issues.extend(_connectivity(spec, topology, prefix))
+    return (topology if not issues else None), issues
+
+
+def _did_you_mean(name: str, names: list[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, names, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else f" (bodies: {', '.join(names)})"
+
+
+class _Components:
+    def __init__(self, n: int):
+        self.parent = list(range(n))
+
+    def find(self, i: int) -> int:
+        while self.parent[i] != i:
+            self.parent[i] = self.parent[self.parent[i]]
+            i = self.parent[i]
+        return i
+
+    def join(self, i: int, j: int) -> None:
+        self.parent[self.find(i)] = self.find(j)
+
+
+def _ends(between: tuple[str, str], topology: Topology) -> list[int]:
+    ground = len(topology.dof_names)
+    return [ground if b == GROUND else topology.dof_of_body[b] for b in between]
+
+
+def _connectivity(spec: LumpedModelSpec, topology: Topology, prefix: str) -> list[Issue]:
+    """Bodies connected to nothing, and sub-systems that nothing holds, drives or joins."""
+    n = len(topology.dof_names)
+    ground = n
+    joined = _Components(n + 1)
+    touched = [False] * n
+    driven = [False] * n
+
+    def link(ends: list[int]) -> None:
+        for e in ends:
+            if e != ground:
+                touched[e] = True
+        joined.join(ends[0], ends[1])
+
+    for c in spec.couplings:
+        link(_ends(c.between, topology))
+    for f in spec.friction:
+        link(_ends((f.body, GROUND) if f.body is not None else f.between, topology))
+    for u in spec.inputs:
+        pair = u.force_between or u.torque_between
+        if pair is not None:
+            link(_ends(pair, topology))
+            for e in _ends(pair, topology):
+                if e != ground:
+                    driven[e] = True
+        else:
+            dof = topology.dof_of_body[u.force_on or u.torque_on]
+            touched[dof] = driven[dof] = True
+    for members in topology.members:
+        if len(members) > 1:
+            touched[topology.dof_of_body[members[0]]] = True
+
+    issues: list[Issue] = []
+    for dof, used in enumerate(touched):
+        if not used:
+            body = topology.dof_names[dof]
+            index = next(i for i, b in enumerate(spec.bodies) if b.name == body)
+            issues.append((f"{prefix}.bodies[{index}]", f"body {body!r} is connected to nothing (no coupling, friction, transmission or input)"))
+    if issues:
+        return issues
+    groups: dict[int, list[int]] = {}
+    for dof in range(n):
+        groups.setdefault(joined.find(dof), []).append(dof)
+    if len(groups) > 1:
+        for root, dofs in groups.items():
+            if root == joined.find(ground) or any(driven[d] for d in dofs):
+                continue
+            bodies = [b for d in dofs for b in topology.members[d]]
+            issues.append((
+                f"{prefix}.couplings",
+                f"bodies {', '.join(bodies)} form a sub-system joined neither to ground nor to the rest of "
+                "the model and driven by no input; add the missing coupling",
+            ))
+    return issues
+
+
+SPARSE_ABOVE = 300  # degrees of freedom above which M, D, K are built as scipy.sparse matrices
+
+
+class _Accumulator:
+    """Collects matrix entries as triplets; becomes a dense or a sparse matrix at the end."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self.rows: list[int] = []
+        self.cols: list[int] = []
+        self.values: list[float] = []
+
+    def add(self, i: int, j: int, value: float) -> None:
+        self.rows.append(i)
+        self.cols.append(j)
+        self.values.append(value)
+
+    def add_outer(self, g: dict[int, float], scale: float) -> None:
+        """Add ``scale * g g^T`` (energy scale/2 (g @ q)^2)."""
+        if scale == 0:
+            return
+        for i, gi in g.items():
+            for j, gj in g.items():
+                self.add(i, j, scale * gi * gj)
+
+    def matrix(self, sparse: bool):
+        if sparse:
+            import scipy.sparse as sp
+
+            return sp.csr_matrix((self.values, (self.rows, self.cols)), shape=(self.n, self.n))
+        out = np.zeros((self.n, self.n))
+        np.add.at(out, (np.array(self.rows, dtype=int), np.array(self.cols, dtype=int)), np.array(self.values, dtype=float))
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class CoulombElement:
+    """Coulomb friction ``-force * sign(g @ v)`` acting through ``g`` (a row of relative velocity)."""
+
+    name: str
+    direction: np.ndarray  # (n_dof,) relative velocity = direction @ v
+    force: float
+
+
+@dataclass(frozen=True, eq=False)
+class BacklashElement:
+    """A coupling with a dead zone of total width ``gap`` on its elongation ``direction @ q``."""
+
+    name: str
+    direction: np.ndarray
+    stiffness: float
+    damping: float
+    gap: float
+
+
+@dataclass(frozen=True, eq=False)
+class LumpedSystem:
+    """A built drive train: the linear second-order model plus what makes it non-linear.
+
+    ``linear`` treats backlash couplings as engaged springs and ignores Coulomb friction; the
+    simulator adds ``coulomb`` and ``backlash`` back as forces through their direction vectors.
+    """
+
+    spec: LumpedModelSpec
+    topology: Topology
+    linear: SecondOrderModel
+    coulomb: tuple[CoulombElement, ...]
+    backlash: tuple[BacklashElement, ...]
+    rigid_body_modes: int
+
+    @property
+    def body_kinds(self) -> dict[str, str]:
+        return self.topology.body_kinds
+
+    def body_position_matrix(self) -> np.ndarray:
+        """``T``: body coordinates from degrees of freedom."""
+        return self.topology.transform
+
+
+def _count_floating(spec: LumpedModelSpec, topology: Topology) -> int:
+    """Degrees of freedom left free by the stiffness graph: one per tree that no spring grounds."""
+    n = len(topology.dof_names)
+    springs = _Components(n + 1)
+    for c in spec.couplings:
+        if c.stiffness > 0:
+            a, b = _ends(c.between, topology)
+            ra, rb = c.ratio
+            # an end that does not enter the elongation (ratio 0) is as good as ground
+            springs.join(a if ra != 0 else n, b if rb != 0 else n)
+    ground = springs.find(n)
+    return len({springs.find(d) for d in range(n) if springs.find(d) != ground})
+
+
+@register("lumped")
+def build_lumped(spec: LumpedModelSpec) -> LumpedSystem:
+    """Build the drive train of a lumped case.
+
+    Returns
+    -------
+    LumpedSystem
+        ``linear`` holds M, D, K (SI), the input map and output maps on the merged degrees of freedom.
+
+    Raises
+    ------
+    ModelError
+        Unknown bodies, impossible transmissions, bodies connected to nothing (the case loader
+        reports the same problems with file lines before this is ever reached).
+    """
+    topology, issues = resolve_topology(spec)
+    if topology is None:
+        raise ModelError("; ".join(f"{p}: {m}" for p, m in issues))
+    n = len(topology.dof_names)
+
+    def relative(pair: tuple[str, str], ratio: tuple[float, float] = (1.0, 1.0)) -> dict[int, float]:
+        """Sparse row g (degree of freedom -> factor) with ``g @ q = ratio[0]*p_a - ratio[1]*p_b``."""
+        g: dict[int, float] = {}
+        for body, sign, r in ((pair[0], 1.0, ratio[0]), (pair[1], -1.0, ratio[1])):
+            if body != GROUND:
+                dof = topology.dof_of_body[body]
+                g[dof] = g.get(dof, 0.0) + sign * r * topology.factor_of_body[body]
+        return g
+
+    def dense(g: dict[int, float]) -> np.ndarray:
+        row = np.zeros(n)
+        for dof, value in g.items():
+            row[dof] = value
+        return row
+
+    mass = _Accumulator(n)
+    stiffness = _Accumulator(n)
+    damping = _Accumulator(n)
+    for body in spec.bodies:
+        value = body.mass if body.mass is not None else body.inertia
+        dof = topology.dof_of_body[body.name]
+        mass.add(dof, dof, value * topology.factor_of_body[body.name] ** 2)  # reflected inertia
+    backlash = []
+    for c in spec.couplings:
+        g = relative(c.between, c.ratio)
+        stiffness.add_outer(g, c.stiffness)
+        damping.add_outer(g, c.damping)
+        if c.backlash > 0:
+            backlash.append(BacklashElement(c.name or f"k_{c.between[0]}_{c.between[1]}", dense(g), c.stiffness, c.damping, c.backlash))
+    coulomb = []
+    for f in spec.friction:
+        pair = (f.body, GROUND) if f.body is not None else f.between
+        g = relative(pair)
+        damping.add_outer(g, f.viscous)
+        if f.coulomb > 0:
+            coulomb.append(CoulombElement("friction_" + "_".join(p for p in pair if p != GROUND), dense(g), f.coulomb))
+    input_matrix = np.zeros((n, len(spec.inputs)))
+    input_units = []
+    for j, u in enumerate(spec.inputs):
+        if u.force_on is not None or u.torque_on is not None:
+            body = u.force_on or u.torque_on
+            input_matrix[topology.dof_of_body[body], j] = topology.factor_of_body[body]
+        else:
+            a, b = u.force_between or u.torque_between
+            input_matrix[:, j] = -dense(relative((a, b)))  # +1 on b, -1 on a: acts on b, reaction on a
+        input_units.append("N" if (u.force_on or u.force_between) is not None else "N*m")
+    rows = {"position_of": [], "velocity_of": [], "acceleration_of": []}
+    output_units = []
+    for y in spec.outputs:
+        for key in rows:
+            body = getattr(y, key)
+            rows[key].append(topology.body_vector(body) if body is not None else np.zeros(n))
+            if body is not None:
+                unit = UNIT_OF_KIND[topology.body_kinds[body]]
+                output_units.append({"position_of": unit, "velocity_of": f"{unit}/s", "acceleration_of": f"{unit}/s^2"}[key])
+    p = len(spec.outputs)
+
+    def stack(key: str) -> np.ndarray:
+        return np.array(rows[key]).reshape(p, n)
+
+    sparse = n > SPARSE_ABOVE
+    linear = SecondOrderModel(
+        mass=mass.matrix(sparse),
+        damping=damping.matrix(sparse),
+        stiffness=stiffness.matrix(sparse),
+        input_matrix=input_matrix,
+        output_position=stack("position_of"),
+        output_velocity=stack("velocity_of"),
+        output_acceleration=stack("acceleration_of"),
+        dof_names=topology.dof_names,
+        dof_kinds=topology.dof_kinds,
+        input_names=tuple(u.name for u in spec.inputs),
+        output_names=tuple(y.name for y in spec.outputs),
+        input_units=tuple(input_units),
+        output_units=tuple(output_units),
+    )
+    return LumpedSystem(
+        spec=spec,
+        topology=topology,
+        linear=linear,
+        coulomb=tuple(coulomb),
+        backlash=tuple(backlash),
+        rigid_body_modes=_count_floating(spec, topology),
+    )

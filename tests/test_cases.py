@@ -1,0 +1,23 @@
+"""Every bundled case validates and runs (pyMOR demos habit)."""
+
+import pytest
+
+from mechsim.case import load_case
+from mechsim.pipeline import run_case, write_outputs
+from tests.conftest import CASES
+
+ALL_CASES = sorted(CASES.glob("*.yaml"))
+
+
+def test_there_are_cases():
+    assert len(ALL_CASES) >= 2
+
+
+@pytest.mark.parametrize("path", ALL_CASES, ids=lambda p: p.stem)
+def test_case_validates_and_runs(path, tmp_path):
+    case = load_case(path)
+    result = run_case(case)
+    assert result.results, f"{path.name} declares no analyses"
+    document = write_outputs(result, tmp_path / case.name)
+    assert document["case"] == case.name
+    assert (tmp_path / case.name / "report.html").is_file()
