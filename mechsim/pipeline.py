@@ -38,9 +38,75 @@ def _modal(case: Case, system: Any, spec) -> Any:
     )
 
 
+def load_signal(case: Case, spec, key: str):
+    """A signal of the case, reading a table's data file through mechsim.io."""
+    from .case.schema import TableSignal
+    from .errors import CaseError, DataError
+    from .io.tables import read_table
+    from .models.trajectory import from_spec
+
+    if isinstance(spec, TableSignal):
+        try:
+            table = read_table(case.resolve(spec.file), spec.time, spec.value)
+        except DataError as error:
+            raise CaseError([case.problem(f"{key}.file", str(error))]) from None
+        return from_spec(spec, table)
+    return from_spec(spec)
+
+
+def simulation_setup(case: Case, system: Any, run, index: int = 0):
+    """Plant, controller, signals and initial state of one simulation run of a case."""
+    from .models.controller import build_controller
+    from .models.motor import actuator_model
+    from .models.plant import build_plant, initial_state
+
+    actuator = None
+    if case.spec.actuator is not None:
+        unit = system.linear.input_units[system.linear.input_names.index(case.spec.actuator.input)]
+        actuator = actuator_model(case.spec.actuator, motor_model=run.motor_model, force_unit=unit)
+    plant = build_plant(system, actuator, case.spec.actuator.input if case.spec.actuator else None)
+    controller = build_controller(case.spec.control, plant) if case.spec.control is not None else None
+    prefix = f"analyses.simulate[{index}]" if isinstance(case.analyses.simulate, tuple) else "analyses.simulate"
+    reference = load_signal(case, run.reference, f"{prefix}.reference") if run.reference is not None else None
+    disturbances = tuple(
+        ("command" if d.command else d.input, load_signal(case, d.signal, f"{prefix}.disturbances[{i}].signal"))
+        for i, d in enumerate(run.disturbances)
+    )
+    x0 = initial_state(plant, run.initial.position, run.initial.velocity)
+    return plant, controller, reference, disturbances, x0
+
+
+def _simulate(case: Case, system: Any, spec, progress=None) -> Any:
+    from .analysis.simulate import SimulationSet, SolverOptions, simulate
+    from .models.trajectory import end_time
+
+    runs = spec if isinstance(spec, tuple) else (spec,)
+    results = {}
+    for index, run in enumerate(runs):
+        plant, controller, reference, disturbances, x0 = simulation_setup(case, system, run, index)
+        duration = run.duration
+        if duration is None:
+            duration = end_time(reference) if reference is not None else None
+            if duration is None:
+                raise AnalysisError("simulate: give a duration (the reference has no natural end)")
+        name = run.name or (f"run{index + 1}" if len(runs) > 1 else "run")
+        solver = SolverOptions(run.solver.method, run.solver.substeps, run.solver.rtol, run.solver.atol, run.solver.variable_method)
+        results[name] = simulate(plant, controller, duration=duration, reference=reference, disturbances=disturbances,
+                                 x0=x0, solver=solver, output_step=run.output_step, name=name, progress=progress)
+    return SimulationSet(results)
+
+
+def _torque_speed(case: Case, system: Any, spec) -> Any:
+    from .models.motor import torque_speed
+
+    return torque_speed(case.spec.actuator, spec.voltages, spec.max_torque, spec.points)
+
+
 # analysis key in the case -> runner(case, system, spec) -> result; run in this order
 ANALYSES: dict[str, Callable[[Case, Any, Any], Any]] = {
     "modal": _modal,
+    "simulate": _simulate,
+    "torque_speed": _torque_speed,
 }
 
 
@@ -49,9 +115,9 @@ def build(case: Case) -> Any:
     return build_system(case.model)
 
 
-def run_analysis(name: str, case: Case, system: Any, spec: Any) -> Any:
+def run_analysis(name: str, case: Case, system: Any, spec: Any, **options) -> Any:
     try:
-        return ANALYSES[name](case, system, spec)
+        return ANALYSES[name](case, system, spec, **options)
     except MechsimError:
         raise
     except (ArithmeticError, ValueError, RuntimeError) as exc:  # numerical failures inside libraries
@@ -107,7 +173,8 @@ def write_outputs(case_result: CaseResult, output_dir) -> dict[str, Any]:
     with staged_directory(Path(output_dir)) as staging:
         (staging / "summary.json").write_text(dumps(document), encoding="utf-8")
         for name, result in case_result.results.items():
-            table = result.to_pandas()
-            table.to_csv(staging / f"{name}.csv", float_format="%.10g", lineterminator="\n")
+            tables = result.tables() if hasattr(result, "tables") else {name: result.to_pandas()}
+            for table_name, table in tables.items():
+                table.to_csv(staging / f"{table_name}.csv", float_format="%.10g", lineterminator="\n")
         (staging / "report.html").write_text(html, encoding="utf-8")
     return document

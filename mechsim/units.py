@@ -167,12 +167,47 @@ def _registry():
         return pint.UnitRegistry()
 
 
+# Coherent SI units (factor exactly 1), so products and quotients of them need no pint at all:
+# a case written in plain SI units ("95.1 kg", "203.5 N*s/m") loads without importing pint (0.3 s).
+_COHERENT: dict[str, Dimension] = {
+    "kg": (1, 0, 0, 0, 0), "m": (0, 1, 0, 0, 0), "s": (0, 0, 1, 0, 0), "A": (0, 0, 0, 1, 0),
+    "K": (0, 0, 0, 0, 1), "N": (1, 1, -2, 0, 0), "J": (1, 2, -2, 0, 0), "W": (1, 2, -3, 0, 0),
+    "V": (1, 2, -3, -1, 0), "ohm": (1, 2, -3, -2, 0), "H": (1, 2, -2, -2, 0), "Pa": (1, -1, -2, 0, 0),
+    "Hz": (0, 0, -1, 0, 0), "rad": (0, 0, 0, 0, 0),
+}
+_COHERENT_EXPRESSION = re.compile(r"^[A-Za-z]+(\^-?\d+)?([*/][A-Za-z]+(\^-?\d+)?)*$")
+
+
+def _coherent(unit: str) -> Dimension | None:
+    """Dimension of a product/quotient of coherent SI symbols (``N*s/m``, ``kg*m^2``), else None.
+
+    Left to right as written: ``a/b*c`` is ``(a/b)*c``, which is how pint reads it too.
+    """
+    text = unit.replace(" ", "").replace("**", "^")
+    if not _COHERENT_EXPRESSION.match(text):
+        return None
+    total = [0, 0, 0, 0, 0]
+    for sign, token in re.findall(r"([*/]?)([A-Za-z]+(?:\^-?\d+)?)", text):
+        symbol, _, power = token.partition("^")
+        if symbol not in _COHERENT:
+            return None
+        exponent = int(power) if power else 1
+        if sign == "/":
+            exponent = -exponent
+        for i, e in enumerate(_COHERENT[symbol]):
+            total[i] += e * exponent
+    return tuple(total)  # type: ignore[return-value]
+
+
 @lru_cache(maxsize=4096)
 def unit_factor(unit: str) -> tuple[float, Dimension]:
     """Scale factor to SI and dimension of a unit expression (``"mm"`` -> ``(0.001, length)``)."""
     unit = unit.strip()
     if unit in ("", "1", "-"):
         return 1.0, DIMENSIONS["dimensionless"]
+    coherent = _coherent(unit)
+    if coherent is not None:
+        return 1.0, coherent
     import pint
 
     text = normalise_unit(unit)

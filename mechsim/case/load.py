@@ -26,6 +26,7 @@ class Case:
     spec: CaseSpec
     path: Path | None
     digest: str
+    locations: dict[str, int] = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
     @property
     def name(self) -> str:
@@ -47,6 +48,14 @@ class Case:
     @property
     def base_dir(self) -> Path:
         return self.path.parent if self.path is not None else Path.cwd()
+
+    def problem(self, path: str, message: str):
+        """A :class:`Problem` at a key of this case (for errors found after loading)."""
+        probe = path
+        while probe and probe not in self.locations:
+            cut = max(probe.rfind("."), probe.rfind("["))
+            probe = probe[:cut] if cut > 0 else ""
+        return Problem(str(self.path) if self.path else "<case>", self.locations.get(probe, 0), path, message)
 
     def resolve(self, relative: str) -> Path:
         """A data file named in the case, relative to the case file's folder."""
@@ -99,4 +108,4 @@ def case_from_text(text: str, filename: str = "<case>", *, path: Path | None = N
         raise CaseError(sorted(ctx.problems, key=lambda p: (p.line, p.path)))
     if digest is None:
         digest = hashlib.sha256(text.encode()).hexdigest()
-    return Case(spec=spec, path=path, digest=digest)
+    return Case(spec=spec, path=path, digest=digest, locations=dict(ctx.lines))

@@ -110,6 +110,13 @@ class TransmissionSpec:
         default=None,
         quantity=True,
     )
+    loss: float = spec(
+        "Constant loss (Coulomb) force or torque of the transmission, acting on the driver's "
+        "coordinate against its motion, e.g. a ball screw's loss torque [N*m or N].",
+        default=0.0,
+        quantity=True,
+        minimum=0.0,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -129,6 +136,40 @@ class FrictionSpec:
     coulomb: float = spec(
         "Coulomb (sliding) friction force or torque [N or N*m].", default=0.0, quantity=True, minimum=0.0
     )
+    static: float | None = spec(
+        "Static (breakaway) friction, at least the Coulomb value: a body at rest stays put until the "
+        "other forces exceed it [N or N*m].",
+        default=None,
+        quantity=True,
+        minimum=0.0,
+        default_doc="equal to coulomb",
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class DamperSpec:
+    """Non-linear (velocity-power) damping ``F = -coefficient * |v|^exponent * sign(v)``, e.g. air drag."""
+
+    __exactly_one__ = (("body", "between"),)
+    __example__ = "{body: aerial, coefficient: 0.8, exponent: 2.0}"
+
+    body: str | None = spec("Body damped against ground.", default=None)
+    between: tuple[str, str] | None = spec("Two bodies damped on their relative velocity.", default=None)
+    coefficient: float = spec("Coefficient c [N/(m/s)^a or N*m/(rad/s)^a].", minimum=0.0)
+    exponent: float = spec("Velocity exponent a (1 is viscous; air drag is about 2 to 2.5).", minimum=0.0, exclusive=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class EndStopSpec:
+    """Travel limits of a body: a one-sided contact spring and damper outside [min, max]."""
+
+    __example__ = "{body: elevation, min: \"-10 deg\", max: \"30 deg\", stiffness: 1.0e6}"
+
+    body: str = spec("Body whose coordinate is limited.")
+    min: float | None = spec("Lower end of travel [m or rad].", default=None, quantity=True)
+    max: float | None = spec("Upper end of travel [m or rad].", default=None, quantity=True)
+    stiffness: float = spec("Contact stiffness of the stop [N/m or N*m/rad].", quantity=True, minimum=0.0, exclusive=True)
+    damping: float = spec("Contact damping of the stop [N*s/m or N*m*s/rad].", default=0.0, quantity=True, minimum=0.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -171,11 +212,296 @@ class LumpedModelSpec:
     couplings: tuple[CouplingSpec, ...] = spec("Springs and dampers.", default=())
     transmissions: tuple[TransmissionSpec, ...] = spec("Rigid transmissions merging bodies.", default=())
     friction: tuple[FrictionSpec, ...] = spec("Viscous and Coulomb friction.", default=())
+    dampers: tuple[DamperSpec, ...] = spec("Non-linear velocity-power dampers.", default=())
+    end_stops: tuple[EndStopSpec, ...] = spec("Travel limits (end stops).", default=())
     inputs: tuple[InputSpec, ...] = spec("Force and torque inputs.", default=())
     outputs: tuple[OutputSpec, ...] = spec("Outputs (positions, velocities, accelerations).", default=())
 
 
 ModelSpec = LumpedModelSpec
+
+
+# --------------------------------------------------------------------------- actuators
+@dataclass(frozen=True, kw_only=True)
+class ForceSourceSpec:
+    """An ideal drive: the command times ``gain`` is the force or torque on the model input,
+    optionally through a first-order lag (a current loop reduced to its time constant)."""
+
+    __example__ = "{type: force_source, input: F, gain: 35.15, max_command: 10}"
+
+    type: Literal["force_source"] = spec("Actuator kind.")
+    input: str = spec("Model input (force or torque) the actuator drives.")
+    gain: float = spec("Force or torque per unit of command (e.g. a drive gain in N/V).", default=1.0, quantity=True)
+    time_constant: float = spec("First-order lag from command to force [s]; 0 for none.", dimension="time", default=0.0, minimum=0.0)
+    max_command: float | None = spec("Command saturation, symmetric [command units].", default=None, quantity=True, minimum=0.0, exclusive=True)
+    command_unit: str = spec("Unit of the command, for tables and plots (e.g. V).", default="1")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SynchronousMotorSpec:
+    """A synchronous (or linear synchronous) motor with its field-oriented current loop reduced to a
+    first-order lag from current set-point to torque (SICOMAT II.D). The command is the current
+    set-point; it is limited by ``max_current`` and, at speed, by the voltage left after the
+    back-EMF: |i| <= (supply_voltage - back_emf_constant*|w|) / resistance in the motoring direction."""
+
+    __example__ = "{type: synchronous, input: motor_force, torque_constant: 120, current_time_constant: 0.4 ms, max_current: 30}"
+
+    type: Literal["synchronous"] = spec("Actuator kind.")
+    input: str = spec("Model input (force or torque) the motor drives.")
+    torque_constant: float = spec("Torque (or force) per ampere, k_t [N*m/A or N/A].", quantity=True, minimum=0.0, exclusive=True)
+    current_time_constant: float = spec("Time constant of the closed current loop [s].", dimension="time", minimum=0.0)
+    max_current: float = spec("Current set-point limit (peak) [A].", dimension="current", minimum=0.0, exclusive=True)
+    supply_voltage: float | None = spec("DC-bus voltage available to the current loop [V].", dimension="voltage", default=None, minimum=0.0, exclusive=True, default_doc="no voltage limit")
+    resistance: float = spec("Winding resistance per phase (for the voltage limit) [ohm].", dimension="resistance", default=0.0, minimum=0.0)
+    back_emf_constant: float | None = spec("Back-EMF constant k_e [V*s/rad or V*s/m].", default=None, quantity=True, minimum=0.0, default_doc="torque_constant (SI)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DcMotorSpec:
+    """A DC motor: L di/dt = u - R i - k_e w, torque k_t i. The command is the armature voltage
+    (from the speed loop, or from a current loop when the control has one)."""
+
+    __example__ = "{type: dc_motor, input: T, resistance: 1.2, inductance: 2 mH, torque_constant: 0.05, supply_voltage: 24}"
+
+    type: Literal["dc_motor"] = spec("Actuator kind.")
+    input: str = spec("Model input (torque) the motor drives.")
+    resistance: float = spec("Armature resistance R [ohm].", dimension="resistance", minimum=0.0, exclusive=True)
+    inductance: float = spec("Armature inductance L [H].", dimension="inductance", minimum=0.0, exclusive=True)
+    torque_constant: float = spec("Torque constant k_t [N*m/A].", quantity=True, minimum=0.0, exclusive=True)
+    back_emf_constant: float | None = spec("Back-EMF constant k_e [V*s/rad].", default=None, quantity=True, minimum=0.0, default_doc="torque_constant")
+    supply_voltage: float = spec("Supply voltage: the voltage command saturates at +-supply [V].", dimension="voltage", minimum=0.0, exclusive=True)
+    max_current: float | None = spec("Current limit of the drive (applies to a current loop's set-point) [A].", dimension="current", default=None, minimum=0.0, exclusive=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BldcMotorSpec:
+    """A PM brushless DC motor with six-step commutation (seed 000, Hetmanczyk et al.).
+
+    ``constant_current``: the equivalent DC motor U_d = 2 R I + 2 K_fp w, T_e = 2 K_fp I.
+    ``modified``: adds the commutation slope of the mechanical characteristic,
+    w = w_i / (1 + k_ch T_e) with k_ch = m p L / (8 pi K_fp^2)."""
+
+    __example__ = "{type: bldc, input: T, phase_resistance: 0.12, phase_inductance: 0.25 mH, phase_constant: 26 mV*s/rad, pole_pairs: 4, supply_voltage: 24}"
+
+    type: Literal["bldc"] = spec("Actuator kind.")
+    input: str = spec("Model input (torque) the motor drives.")
+    phase_resistance: float = spec("Phase resistance R [ohm].", dimension="resistance", minimum=0.0, exclusive=True)
+    phase_inductance: float = spec("Phase inductance L [H].", dimension="inductance", minimum=0.0, exclusive=True)
+    phase_constant: float = spec("Phase excitation coefficient K_fp of the flat EMF section [V*s/rad].", dimension="torque_constant", minimum=0.0, exclusive=True)
+    pole_pairs: int = spec("Pole pairs p.", minimum=1)
+    phases: int = spec("Number of phases m.", default=3, minimum=1)
+    supply_voltage: float = spec("DC supply U_DC; the PWM voltage command saturates at +-U_DC [V].", dimension="voltage", minimum=0.0, exclusive=True)
+    model: Literal["constant_current", "modified"] = spec("Which motor model to simulate.", default="modified")
+    max_current: float | None = spec("Current limit of the drive (applies to a current loop's set-point) [A].", dimension="current", default=None, minimum=0.0, exclusive=True)
+
+
+ActuatorSpec = ForceSourceSpec | SynchronousMotorSpec | DcMotorSpec | BldcMotorSpec
+
+
+# --------------------------------------------------------------------------- control
+@dataclass(frozen=True, kw_only=True)
+class PositionLoopSpec:
+    """Outer P position loop: v_set = gain*(r - y) + velocity_feedforward * dr/dt."""
+
+    measured: str = spec("Model output used as position feedback.")
+    gain: float = spec("Position loop gain K_v [1/s].", quantity=True, minimum=0.0, exclusive=True)
+    velocity_feedforward: float = spec("Velocity feed-forward factor (0 to 1).", default=0.0, minimum=0.0)
+    acceleration_feedforward: float = spec("Acceleration feed-forward added to the command [command per m/s^2 or per rad/s^2].", default=0.0, quantity=True)
+    max_velocity: float | None = spec("Speed set-point limit [m/s or rad/s].", default=None, quantity=True, minimum=0.0, exclusive=True)
+    sample_time: float | None = spec("Period of this loop [s].", dimension="time", default=None, minimum=0.0, exclusive=True, default_doc="control.sample_time")
+    resolution: float | None = spec("Encoder quantization of the position measurement [m or rad per count].", default=None, quantity=True, minimum=0.0, exclusive=True, default_doc="not quantized")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpeedLoopSpec:
+    """Speed loop: PI (u = kp e + kp/ti integral e), IP (u = kp/ti integral e - kp y) or P."""
+
+    __exactly_one__ = (("measured", "from_position"),)
+
+    measured: str | None = spec("Model output used as speed feedback.", default=None)
+    from_position: Literal["backward", "fir2"] | None = spec(
+        "Derive the speed from the (quantized) position measurement instead: 'backward' "
+        "(q_k - q_k-1)/T, 'fir2' the two-tap FIR filter then a difference, (q_k - q_k-2)/(2T).",
+        default=None,
+    )
+    structure: Literal["PI", "IP", "P"] = spec("Controller structure.", default="PI")
+    kp: float = spec("Proportional gain [command units per m/s or rad/s].", quantity=True, minimum=0.0, exclusive=True)
+    ti: float | None = spec("Integral time constant [s] (PI and IP).", dimension="time", default=None, minimum=0.0, exclusive=True)
+    anti_windup: Literal["clamping", "none"] = spec("Anti-windup: stop integrating while the command saturates.", default="clamping")
+    sample_time: float | None = spec("Period of this loop [s].", dimension="time", default=None, minimum=0.0, exclusive=True, default_doc="control.sample_time")
+
+
+@dataclass(frozen=True, kw_only=True)
+class CurrentLoopSpec:
+    """PI current loop of a DC or BLDC motor: the speed loop's command becomes a current set-point."""
+
+    kp: float = spec("Proportional gain [V/A].", quantity=True, minimum=0.0, exclusive=True)
+    ti: float = spec("Integral time constant [s].", dimension="time", minimum=0.0, exclusive=True)
+    sample_time: float | None = spec("Period of this loop [s].", dimension="time", default=None, minimum=0.0, exclusive=True, default_doc="control.sample_time")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControlSpec:
+    """CNC cascade control (SICOMAT II.E): P position -> PI/IP/P speed -> (current) -> actuator."""
+
+    type: Literal["cascade"] = spec("Controller kind.")
+    sample_time: float | None = spec("Controller period; omit for a continuous controller [s].", dimension="time", default=None, minimum=0.0, exclusive=True, default_doc="continuous")
+    delay: int = spec("Computation delay of the command, in samples of the fastest loop.", default=0, minimum=0)
+    position: PositionLoopSpec | None = spec("Position loop (omit for speed control).", default=None)
+    speed: SpeedLoopSpec = spec("Speed loop.")
+    current: CurrentLoopSpec | None = spec("Current loop (DC and BLDC motors only).", default=None)
+
+
+# --------------------------------------------------------------------------- signals
+@dataclass(frozen=True, kw_only=True)
+class ConstantSignal:
+    """A constant ``value`` for the whole run."""
+
+    type: Literal["constant"] = spec("Signal kind.")
+    value: float = spec("Value [SI of the target].", quantity=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StepSignal:
+    """``value`` from ``time`` on (``initial`` before)."""
+
+    type: Literal["step"] = spec("Signal kind.")
+    value: float = spec("Final value [SI of the target].", quantity=True)
+    initial: float = spec("Value before the step.", default=0.0, quantity=True)
+    time: float = spec("Step time [s].", dimension="time", default=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RampSignal:
+    """``slope * (t - time)`` from ``time`` on, limited to ``final`` if given."""
+
+    type: Literal["ramp"] = spec("Signal kind.")
+    slope: float = spec("Slope [SI of the target per s].", quantity=True)
+    time: float = spec("Start time [s].", dimension="time", default=0.0)
+    final: float | None = spec("Value at which the ramp stops.", default=None, quantity=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrapezoidSignal:
+    """Point-to-point move with a trapezoidal velocity profile (bang-bang acceleration)."""
+
+    type: Literal["trapezoid"] = spec("Signal kind.")
+    distance: float = spec("Travel [m or rad] (negative moves backwards).", quantity=True)
+    max_velocity: float = spec("Velocity limit [m/s or rad/s].", quantity=True, minimum=0.0, exclusive=True)
+    max_acceleration: float = spec("Acceleration limit [m/s^2 or rad/s^2].", quantity=True, minimum=0.0, exclusive=True)
+    time: float = spec("Start time [s].", dimension="time", default=0.0)
+    start: float = spec("Start position.", default=0.0, quantity=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class JerkLimitedSignal:
+    """Point-to-point move with limited velocity, acceleration and jerk (seven segments)."""
+
+    type: Literal["jerk_limited"] = spec("Signal kind.")
+    distance: float = spec("Travel [m or rad].", quantity=True)
+    max_velocity: float = spec("Velocity limit.", quantity=True, minimum=0.0, exclusive=True)
+    max_acceleration: float = spec("Acceleration limit.", quantity=True, minimum=0.0, exclusive=True)
+    max_jerk: float = spec("Jerk limit.", quantity=True, minimum=0.0, exclusive=True)
+    time: float = spec("Start time [s].", dimension="time", default=0.0)
+    start: float = spec("Start position.", default=0.0, quantity=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SineSignal:
+    """``offset + amplitude * sin(2 pi frequency (t - time) + phase)`` from ``time`` on."""
+
+    type: Literal["sine"] = spec("Signal kind.")
+    amplitude: float = spec("Amplitude.", quantity=True)
+    frequency: float = spec("Frequency [Hz].", dimension="frequency", minimum=0.0, exclusive=True)
+    phase: float = spec("Phase [rad].", dimension="angle", default=0.0)
+    offset: float = spec("Offset.", default=0.0, quantity=True)
+    time: float = spec("Start time [s].", dimension="time", default=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ChirpSignal:
+    """Swept sine from ``f0`` to ``f1`` over ``duration`` (linear or logarithmic sweep)."""
+
+    type: Literal["chirp"] = spec("Signal kind.")
+    amplitude: float = spec("Amplitude.", quantity=True)
+    f0: float = spec("Start frequency [Hz].", dimension="frequency", minimum=0.0, exclusive=True)
+    f1: float = spec("End frequency [Hz].", dimension="frequency", minimum=0.0, exclusive=True)
+    duration: float = spec("Sweep duration [s].", dimension="time", minimum=0.0, exclusive=True)
+    method: Literal["linear", "logarithmic"] = spec("Sweep law.", default="linear")
+    time: float = spec("Start time [s].", dimension="time", default=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TableSignal:
+    """A column of a data file (CSV, .mat or .npz), against a time column, times ``scale`` plus ``offset``."""
+
+    __example__ = "{type: table, file: data/DATA_EMPS.mat, time: t, value: qg}"
+
+    type: Literal["table"] = spec("Signal kind.")
+    file: str = spec("Data file, relative to the case file.")
+    time: str = spec("Name of the time column [s].")
+    value: str = spec("Name of the value column.")
+    scale: float = spec("Factor applied to the values.", default=1.0)
+    offset: float = spec("Added after scaling.", default=0.0)
+    interpolation: Literal["linear", "previous"] = spec("Between samples: linear, or hold the previous value.", default="linear")
+
+
+SignalSpec = ConstantSignal | StepSignal | RampSignal | TrapezoidSignal | JerkLimitedSignal | SineSignal | ChirpSignal | TableSignal
+
+
+@dataclass(frozen=True, kw_only=True)
+class DisturbanceSpec:
+    """An extra signal: a force on a model input, or an offset added to the controller's command."""
+
+    __exactly_one__ = (("input", "command"),)
+
+    input: str | None = spec("Model input (not the actuator's) driven by the signal.", default=None)
+    command: bool | None = spec("Add the signal to the controller command, before saturation (e.g. test pulses injected in the drive).", default=None)
+    signal: SignalSpec = spec("The signal.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class InitialStateSpec:
+    """Initial positions and velocities of bodies (others start at rest at 0)."""
+
+    position: dict[str, float] = spec("Body name -> initial position [m or rad].", default_factory=dict, quantity=True)
+    velocity: dict[str, float] = spec("Body name -> initial velocity [m/s or rad/s].", default_factory=dict, quantity=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverSpec:
+    """Time integration. 'auto' propagates piecewise-linear models exactly (zero-order hold) between
+    samples and falls back to RK4 with event location where needed; 'rk4' always sub-steps;
+    'variable' uses a SciPy solver (the only one for continuous controllers)."""
+
+    method: Literal["auto", "zoh", "rk4", "variable"] = spec("Integration method.", default="auto")
+    substeps: int | None = spec("RK4 sub-steps per sample.", default=None, minimum=1, default_doc="from the fastest eigenvalue (omega*h <= 0.5)")
+    rtol: float = spec("Relative tolerance (variable-step solver).", default=1e-8, minimum=0.0, exclusive=True)
+    atol: float = spec("Absolute tolerance (variable-step solver).", default=1e-12, minimum=0.0, exclusive=True)
+    variable_method: Literal["LSODA", "RK45", "DOP853", "Radau", "BDF"] = spec("SciPy method for 'variable'.", default="LSODA")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulateSpec:
+    """A time-domain simulation run."""
+
+    name: str | None = spec("Run name (signal tables, report).", default=None, default_doc="run<i>")
+    duration: float | None = spec("Simulated time [s].", dimension="time", default=None, minimum=0.0, exclusive=True, default_doc="length of a table reference")
+    reference: SignalSpec | None = spec("Set-point of the outermost loop (position, else speed); without control, the actuator command.", default=None)
+    disturbances: tuple[DisturbanceSpec, ...] = spec("Extra input signals.", default=())
+    initial: InitialStateSpec = spec("Initial state.", default_factory=InitialStateSpec)
+    solver: SolverSpec = spec("Solver options.", default_factory=SolverSpec)
+    output_step: float | None = spec("Recording interval [s].", dimension="time", default=None, minimum=0.0, exclusive=True, default_doc="every controller sample")
+    motor_model: Literal["constant_current", "modified"] | None = spec("Override the BLDC motor model for this run.", default=None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TorqueSpeedSpec:
+    """Static torque-speed characteristic of the case's motor at given supply voltages."""
+
+    voltages: tuple[float, ...] = spec("Supply voltages [V].", dimension="voltage", minimum=0.0, exclusive=True)
+    max_torque: float | None = spec("Torque range of the curves [N*m].", default=None, quantity=True, minimum=0.0, exclusive=True, default_doc="stall torque at the highest voltage")
+    points: int = spec("Points per curve.", default=60, minimum=2)
 
 
 # --------------------------------------------------------------------------- analyses
@@ -197,6 +523,8 @@ class AnalysesSpec:
     """What `mechsim run` does with the case."""
 
     modal: ModalSpec | None = spec("Modal analysis.", default=None)
+    simulate: SimulateSpec | tuple[SimulateSpec, ...] | None = spec("Time-domain simulation run(s).", default=None)
+    torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
 
 
 # --------------------------------------------------------------------------- the case
@@ -208,4 +536,6 @@ class CaseSpec:
     name: str | None = spec("Case name (output folder and report title).", default=None, default_doc="file stem")
     description: str = spec("Free text: where the numbers come from, what was chosen.", default="")
     model: ModelSpec = spec("The mechanical system.")
+    actuator: ActuatorSpec | None = spec("Motor or drive feeding one model input.", default=None)
+    control: ControlSpec | None = spec("Controller closing the loop around the actuator.", default=None)
     analyses: AnalysesSpec = spec("Analyses run by `mechsim run`.", default_factory=AnalysesSpec)

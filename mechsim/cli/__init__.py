@@ -19,6 +19,7 @@ COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
     "modal": "mechsim.cli.modal:modal",
     "run": "mechsim.cli.run:run",
+    "simulate": "mechsim.cli.simulate:simulate",
     "schema": "mechsim.cli.schema:schema",
 }
 
@@ -28,6 +29,7 @@ Examples:
   mechsim modal cases/sicomat_5m4s.yaml --modes 5
   mechsim modal cases/sicomat_5m4s.yaml --json | python -m json.tool
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
+  mechsim simulate cases/emps.yaml --json
 
 Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis failed.
 """

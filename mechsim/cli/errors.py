@@ -37,6 +37,13 @@ def run_guarded(action: Callable[[], T], *, debug: bool) -> T:
     except KeyboardInterrupt:
         click.echo("mechsim: interrupted", err=True)
         sys.exit(130)
+    except BrokenPipeError:
+        # the reader of stdout went away (`mechsim ... | head`): not an error of ours
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        sys.exit(0)
     except Exception as error:  # a bug in mechsim or a library: say so, keep the traceback behind --debug
         if debug:
             traceback.print_exc()

@@ -172,8 +172,25 @@ def resolve_topology(spec: LumpedModelSpec, prefix: str = "model") -> tuple[Topo
             a, b = f.between
             if known(a, f"{path}.between[0]") & known(b, f"{path}.between[1]") and a == b:
                 issues.append((f"{path}.between", "friction between a body and itself does nothing"))
-        if f.viscous == 0 and f.coulomb == 0:
+        if f.viscous == 0 and f.coulomb == 0 and not f.static:
             issues.append((path, "friction entry has neither viscous nor coulomb friction"))
+        if f.static is not None and f.static < f.coulomb:
+            issues.append((f"{path}.static", f"static friction ({f.static:g}) must be at least the coulomb friction ({f.coulomb:g})"))
+    for i, d in enumerate(spec.dampers):
+        path = f"{prefix}.dampers[{i}]"
+        if d.body is not None:
+            known(d.body, f"{path}.body", allow_ground=False)
+        else:
+            a, b = d.between
+            if known(a, f"{path}.between[0]") & known(b, f"{path}.between[1]") and a == b:
+                issues.append((f"{path}.between", "a damper between a body and itself does nothing"))
+    for i, stop in enumerate(spec.end_stops):
+        path = f"{prefix}.end_stops[{i}]"
+        known(stop.body, f"{path}.body", allow_ground=False)
+        if stop.min is None and stop.max is None:
+            issues.append((path, "an end stop needs min, max or both"))
+        elif stop.min is not None and stop.max is not None and stop.min >= stop.max:
+            issues.append((f"{path}.max", f"max ({stop.max:g}) must be greater than min ({stop.min:g})"))
     seen_inputs: set[str] = set()
     for i, u in enumerate(spec.inputs):
         path = f"{prefix}.inputs[{i}]"
@@ -264,6 +281,10 @@ def _connectivity(spec: LumpedModelSpec, topology: Topology, prefix: str) -> lis
         link(_ends(c.between, topology))
     for f in spec.friction:
         link(_ends((f.body, GROUND) if f.body is not None else f.between, topology))
+    for d in spec.dampers:
+        link(_ends((d.body, GROUND) if d.body is not None else d.between, topology))
+    for stop in spec.end_stops:
+        link(_ends((stop.body, GROUND), topology))
     for u in spec.inputs:
         pair = u.force_between or u.torque_between
         if pair is not None:
@@ -344,6 +365,7 @@ class CoulombElement:
     name: str
     direction: np.ndarray  # (n_dof,) relative velocity = direction @ v
     force: float
+    static: float | None = None  # breakaway force; None: equal to ``force``
 
 
 @dataclass(frozen=True, eq=False)
@@ -449,8 +471,12 @@ def build_lumped(spec: LumpedModelSpec) -> LumpedSystem:
         pair = (f.body, GROUND) if f.body is not None else f.between
         g = relative(pair)
         damping.add_outer(g, f.viscous)
-        if f.coulomb > 0:
-            coulomb.append(CoulombElement("friction_" + "_".join(p for p in pair if p != GROUND), dense(g), f.coulomb))
+        if f.coulomb > 0 or (f.static or 0) > 0:
+            coulomb.append(CoulombElement("friction_" + "_".join(p for p in pair if p != GROUND), dense(g), f.coulomb,
+                                          max(f.static, f.coulomb) if f.static is not None else None))
+    for t in spec.transmissions:
+        if t.loss > 0:
+            coulomb.append(CoulombElement(f"loss_{t.name or t.driver + '_' + t.driven}", dense(relative((t.driver, GROUND))), t.loss))
     input_matrix = np.zeros((n, len(spec.inputs)))
     input_units = []
     for j, u in enumerate(spec.inputs):

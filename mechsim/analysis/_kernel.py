@@ -1,0 +1,671 @@
+"""The sampled-data loop: discrete cascade controller + continuous plant, one sample at a time.
+
+Compiled with numba when it is installed (``cache=True``: compiled once per machine, then
+loaded); without numba the same functions run as plain Python, correct but ~100x slower.
+Everything here works on flat float64/int64 arrays; the layout of the parameter vectors is
+defined by the index constants below and filled by :mod:`mechsim.analysis.simulate`.
+
+Plant propagation over one sample of length h with the command held (zero-order hold):
+
+* exact: ``x+ = Phi_m x + Gamma_m w + gamma_m`` for the current mode m of the piecewise-linear
+  elements; if any element's guard is violated at the end of the sample (a velocity reversed, a
+  backlash contact closed or opened, a stuck contact broke away), the sample is redone with
+  RK4 sub-steps and the event located by bisection, the mode switched there, and the rest of
+  the sample integrated in the new mode;
+* RK4: always sub-steps (plants with smooth non-linear elements), with the same event logic.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba is optional: fall back to plain Python (same results, much slower)
+    import numba
+
+    _jit = numba.njit(cache=True, nogil=True)
+    # Small helpers are inlined at numba-IR level: a call of a compiled function taking arrays
+    # costs reference counting per array argument, measured at ~230 ns per call here.
+    _inline = numba.njit(cache=True, nogil=True, inline="always")
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised only where numba is missing
+    def _jit(function):
+        return function
+
+    _inline = _jit
+    HAVE_NUMBA = False
+
+# element kinds (same numbers as mechsim.models.plant)
+COULOMB, BACKLASH, END_STOP, POWER_DAMPER, COMMUTATION = 0, 1, 2, 3, 4
+
+# integer parameters
+I_CONTROL, I_HAS_POS, I_N_POS, I_N_SPD, I_SPEED_MODE, I_STRUCT, I_AW, I_HAS_CUR, I_N_CUR = range(9)
+I_DELAY, I_LIMIT_KIND, I_USE_ZOH, I_NSUB, I_REC_EVERY, I_N_TOTAL, I_LEVELS, I_EXACT_EVENTS = range(9, 17)
+N_INT_PARAMS = 17
+# float parameters
+F_H, F_KV, F_KFFV, F_KFFA, F_VMAX, F_RES, F_KP, F_KI_STEP, F_T_SPD = range(9)
+F_KPC, F_KIC_STEP, F_IMAX, F_CMD_MAX, F_U, F_R, F_KE = range(9, 16)
+N_FLOAT_PARAMS = 16
+# controller state
+S_VSET, S_I, S_IC, S_ISET, S_Y1, S_Y2, S_CMD, S_CMD_RAW, S_VMEAS, S_YPOS, S_VERR = range(11)
+N_STATE = 11
+# recorded controller internals
+INTERNAL_NAMES = (
+    "reference", "reference_rate", "position_measured", "speed_setpoint", "speed_measured",
+    "speed_integrator", "command_unsaturated", "command", "command_applied", "current_setpoint", "current_measured",
+)
+N_INTERNAL = len(INTERNAL_NAMES)
+
+
+@_inline
+def _dot(row, x):
+    total = 0.0
+    for i in range(x.shape[0]):
+        total += row[i] * x[i]
+    return total
+
+
+@_inline
+def _dot_rows(m1, i, m2, j):
+    """m1[i] @ m2[j] without views."""
+    total = 0.0
+    for q in range(m1.shape[1]):
+        total += m1[i, q] * m2[j, q]
+    return total
+
+
+@_inline
+def _dot_row(matrix, j, x):
+    """matrix[j] @ x without creating a view (views cost reference counting in the hot loop)."""
+    total = 0.0
+    for i in range(x.shape[0]):
+        total += matrix[j, i] * x[i]
+    return total
+
+
+@_inline
+def _quantize(value, resolution):
+    if resolution > 0.0:
+        return math.floor(value / resolution + 0.5) * resolution
+    return value
+
+
+@_inline
+def element_force(kind, code, el_par, j, s, r):
+    """Generalised force of element j (0 for a stuck Coulomb contact: it is the holding force)."""
+    par0 = el_par[j, 0]
+    par1 = el_par[j, 1]
+    par2 = el_par[j, 2]
+    par3 = el_par[j, 3]
+    if kind == COULOMB:
+        if code == 1:
+            return -par0
+        if code == 2:
+            return par0
+        return 0.0
+    if kind == BACKLASH:
+        if code == 1:
+            return -(par0 * (s - par2) + par1 * r)
+        if code == 2:
+            return -(par0 * (s + par2) + par1 * r)
+        return 0.0
+    if kind == END_STOP:
+        if code == 1:
+            return -(par0 * (s - par3) + par1 * r)
+        if code == 2:
+            return -(par0 * (s - par2) + par1 * r)
+        return 0.0
+    if kind == POWER_DAMPER:
+        if r > 0.0:
+            return -par0 * r ** par1
+        if r < 0.0:
+            return par0 * (-r) ** par1
+        return 0.0
+    if kind == COMMUTATION:
+        return -par0 * abs(r) * s
+    return 0.0
+
+
+@_jit
+def rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
+    """f = x' for the current modes; phireq[j] = holding force of each stuck Coulomb contact."""
+    n = x.shape[0]
+    for i in range(n):
+        total = 0.0
+        for k in range(n):
+            total += a[i, k] * x[k]
+        for k in range(w.shape[0]):
+            total += b[i, k] * w[k]
+        f[i] = total
+    n_el = el_kind.shape[0]
+    n_stuck = 0
+    last = -1
+    for j in range(n_el):
+        phireq[j] = 0.0
+        if el_kind[j] == COULOMB and mode[j] == 0:
+            n_stuck += 1
+            last = j
+            continue
+        phi = element_force(el_kind[j], mode[j], el_par, j, _dot_row(el_pos, j, x), _dot_row(el_vel, j, x))
+        if phi != 0.0:
+            for i in range(n):
+                f[i] += el_inj[j, i] * phi
+    if n_stuck == 0:
+        return
+    if n_stuck == 1:  # the common case, without allocating
+        lam = _dot_row(el_vel, last, f) / _dot_rows(el_vel, last, el_inj, last)
+        for i in range(n):
+            f[i] -= el_inj[last, i] * lam
+        phireq[last] = -lam
+        return
+    stuck = np.empty(n_stuck, dtype=np.int64)
+    c = 0
+    for j in range(n_el):
+        if el_kind[j] == COULOMB and mode[j] == 0:
+            stuck[c] = j
+            c += 1
+    rg = np.empty((n_stuck, n_stuck))
+    rf = np.empty(n_stuck)
+    for p in range(n_stuck):
+        rf[p] = _dot_row(el_vel, stuck[p], f)
+        for q in range(n_stuck):
+            rg[p, q] = _dot_rows(el_vel, stuck[p], el_inj, stuck[q])
+    lam = np.linalg.solve(rg, rf)
+    for q in range(n_stuck):
+        j = stuck[q]
+        for i in range(n):
+            f[i] -= el_inj[j, i] * lam[q]
+        phireq[j] = -lam[q]
+
+
+@_inline
+def quick_check(x, mode, el_kind, el_pos, el_vel, el_par):
+    """0: every element consistent with its mode; 1: some guard violated; 2: only a stuck
+    contact's holding force remains to be checked (needs the full right-hand side)."""
+    result = 0
+    for j in range(el_kind.shape[0]):
+        kind = el_kind[j]
+        code = mode[j]
+        if kind == COULOMB:
+            if code == 0:
+                result = 2
+            else:
+                r = _dot_row(el_vel, j, x)
+                if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
+                    return 1
+        elif kind == BACKLASH:
+            s = _dot_row(el_pos, j, x)
+            half = el_par[j, 2]
+            if (code == 0 and abs(s) > half) or (code == 1 and s < half) or (code == 2 and s > -half):
+                return 1
+        elif kind == END_STOP:
+            s = _dot_row(el_pos, j, x)
+            if code == 0 and (s > el_par[j, 3] or s < el_par[j, 2]):
+                return 1
+            if (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
+                return 1
+    return result
+
+
+@_inline
+def single_hold_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f):
+    """Holding-force check when exactly one Coulomb contact is stuck (the common case), inlined:
+    1 holds, 0 breaks away, -1 several contacts are stuck (use :func:`violated`)."""
+    n = x.shape[0]
+    stuck = -1
+    for j in range(el_kind.shape[0]):
+        if el_kind[j] == COULOMB and mode[j] == 0:
+            if stuck >= 0:
+                return -1
+            stuck = j
+    for i in range(n):
+        total = 0.0
+        for q in range(n):
+            total += a[i, q] * x[q]
+        for q in range(w.shape[0]):
+            total += b[i, q] * w[q]
+        f[i] = total
+    for j in range(el_kind.shape[0]):
+        if j != stuck:
+            phi = element_force(el_kind[j], mode[j], el_par, j, _dot_row(el_pos, j, x), _dot_row(el_vel, j, x))
+            if phi != 0.0:
+                for i in range(n):
+                    f[i] += el_inj[j, i] * phi
+    holding = _dot_row(el_vel, stuck, f) / _dot_rows(el_vel, stuck, el_inj, stuck)
+    return 1 if abs(holding) <= el_par[stuck, 1] else 0
+
+
+@_jit
+def violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+    """Mark (mask[j] = 1) every piecewise-linear element inconsistent with its mode at x; True if any."""
+    any_bad = False
+    need_hold = False
+    for j in range(el_kind.shape[0]):
+        mask[j] = 0
+        kind = el_kind[j]
+        code = mode[j]
+        if kind == COULOMB:
+            if code == 0:
+                need_hold = True
+            else:
+                r = _dot_row(el_vel, j, x)
+                if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
+                    mask[j] = 1
+        elif kind == BACKLASH:
+            s = _dot_row(el_pos, j, x)
+            half = el_par[j, 2]
+            if (code == 0 and abs(s) > half) or (code == 1 and s < half) or (code == 2 and s > -half):
+                mask[j] = 1
+        elif kind == END_STOP:
+            s = _dot_row(el_pos, j, x)
+            if code == 0 and (s > el_par[j, 3] or s < el_par[j, 2]):
+                mask[j] = 1
+            elif (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
+                mask[j] = 1
+        if mask[j] == 1:
+            any_bad = True
+    if need_hold:
+        rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+        for j in range(el_kind.shape[0]):
+            if el_kind[j] == COULOMB and mode[j] == 0 and abs(phireq[j]) > el_par[j, 1]:
+                mask[j] = 1
+                any_bad = True
+    return any_bad
+
+
+@_jit
+def guards_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+    """True when every piecewise-linear element is consistent with its mode at state x."""
+    return not violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+
+
+@_jit
+def switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
+    """New modes for the elements marked in ``mask`` (their guard was crossed), then settle
+    stick/slip: a contact sticks if the static friction can hold it, else it slides the way the
+    unbalanced force pushes. Works whether x lies just before or just after the crossing."""
+    n_el = el_kind.shape[0]
+    old = mode.copy()
+    for j in range(n_el):
+        if mask[j] == 0:
+            continue
+        kind = el_kind[j]
+        code = old[j]
+        if kind == BACKLASH:
+            mode[j] = 0 if code != 0 else (1 if _dot_row(el_pos, j, x) > 0.0 else 2)
+        elif kind == END_STOP:
+            middle = 0.5 * (max(el_par[j, 2], -1e300) + min(el_par[j, 3], 1e300))
+            mode[j] = 0 if code != 0 else (1 if _dot_row(el_pos, j, x) > middle else 2)
+        elif kind == COULOMB:
+            mode[j] = 0  # a sliding contact whose velocity reached zero tries to stick; a stuck one is re-decided
+    for _ in range(n_el + 1):
+        rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+        released = False
+        for j in range(n_el):
+            if el_kind[j] == COULOMB and mode[j] == 0 and abs(phireq[j]) > el_par[j, 1]:
+                mode[j] = 1 if phireq[j] < 0.0 else 2
+                released = True
+        if not released:
+            break
+    # a contact that sticks now has exactly zero relative velocity
+    for j in range(n_el):
+        if el_kind[j] == COULOMB and mode[j] == 0 and old[j] != 0:
+            r = _dot_row(el_vel, j, x)
+            scale = r / _dot_rows(el_vel, j, el_inj, j)
+            for i in range(x.shape[0]):
+                x[i] -= el_inj[j, i] * scale
+
+
+@_jit
+def _rk4(x, w, mode, dt, a, b, el_kind, el_pos, el_vel, el_inj, el_par, out, k1, k2, k3, k4, tmp, phireq):
+    n = x.shape[0]
+    rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, k1, phireq)
+    for i in range(n):
+        tmp[i] = x[i] + 0.5 * dt * k1[i]
+    rhs(tmp, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, k2, phireq)
+    for i in range(n):
+        tmp[i] = x[i] + 0.5 * dt * k2[i]
+    rhs(tmp, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, k3, phireq)
+    for i in range(n):
+        tmp[i] = x[i] + dt * k3[i]
+    rhs(tmp, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, k4, phireq)
+    for i in range(n):
+        out[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@_jit
+def advance_rk4(x, w, mode, span, nsub, a, b, el_kind, el_pos, el_vel, el_inj, el_par):
+    """Integrate ``span`` seconds with RK4 sub-steps, locating mode events by bisection.
+
+    Returns the number of events, or -1 if more than 1000 events happen in one call (chattering)."""
+    n = x.shape[0]
+    n_el = el_kind.shape[0]
+    xn = np.empty(n)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    f = np.empty(n)
+    phireq = np.empty(max(n_el, 1))
+    mask = np.zeros(max(n_el, 1), dtype=np.int64)
+    step = span / nsub
+    t = 0.0
+    events = 0
+    while t < span * (1.0 - 1e-12):
+        dt = min(step, span - t)
+        _rk4(x, w, mode, dt, a, b, el_kind, el_pos, el_vel, el_inj, el_par, xn, k1, k2, k3, k4, tmp, phireq)
+        if n_el == 0 or guards_ok(xn, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+            x[:] = xn
+            t += dt
+            continue
+        lo = 0.0
+        hi = dt
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            _rk4(x, w, mode, mid, a, b, el_kind, el_pos, el_vel, el_inj, el_par, xn, k1, k2, k3, k4, tmp, phireq)
+            if guards_ok(xn, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo <= 1e-13 * span:
+                break
+        _rk4(x, w, mode, hi, a, b, el_kind, el_pos, el_vel, el_inj, el_par, xn, k1, k2, k3, k4, tmp, phireq)
+        x[:] = xn
+        t += hi
+        violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+        switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+        events += 1
+        if events > 1000:
+            return -1
+    return events
+
+
+@_inline
+def _apply(phib, gamb, gmcb, m, level, x, w, out):
+    """out = Phi x + Gamma w + gamma for mode m over 2^level time units (exact ZOH)."""
+    n = x.shape[0]
+    for i in range(n):
+        total = gmcb[m, level, i]
+        for q in range(n):
+            total += phib[m, level, i, q] * x[q]
+        for q in range(w.shape[0]):
+            total += gamb[m, level, i, q] * w[q]
+        out[i] = total
+
+
+@_inline
+def _consistent(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+    check = quick_check(x, mode, el_kind, el_pos, el_vel, el_par)
+    if check == 2:
+        hold = single_hold_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f)
+        if hold == 1:
+            return True
+        if hold == 0:
+            return False
+        return guards_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+    return check == 0
+
+
+@_jit
+def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, phib, gamb, gmcb):
+    """One sample of exact zero-order-hold propagation with events.
+
+    The sample is 2^levels time units; ``phib[m, i]`` propagates mode m over 2^i units. An event
+    is located by bisection on the exact solution (descending powers of two), the mode switched
+    just after it, and the rest of the sample propagated exactly in the new mode -- no
+    integration error, event times to h / 2^levels. Returns the number of events, -1 if the
+    modes chatter (more than 1000 events in the sample)."""
+    n = x.shape[0]
+    n_el = el_kind.shape[0]
+    lo = np.empty(n)
+    cand = np.empty(n)
+    f = np.empty(n)
+    phireq = np.empty(max(n_el, 1))
+    mask = np.zeros(max(n_el, 1), dtype=np.int64)
+    remaining = np.int64(1) << levels
+    events = 0
+    while remaining > 0:
+        m = 0
+        for j in range(n_el):
+            m += mode[j] * radix[j]
+        # the whole remaining span in the current mode, if no guard objects
+        for i in range(n):
+            lo[i] = x[i]
+        for level in range(levels, -1, -1):
+            if remaining & (np.int64(1) << level):
+                _apply(phib, gamb, gmcb, m, level, lo, w, cand)
+                for i in range(n):
+                    lo[i] = cand[i]
+        if _consistent(lo, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+            for i in range(n):
+                x[i] = lo[i]
+            return events
+        # bisection: the largest number of units after which every guard still holds
+        for i in range(n):
+            lo[i] = x[i]
+        done = np.int64(0)
+        for level in range(levels, -1, -1):
+            step = np.int64(1) << level
+            if done + step < remaining:
+                _apply(phib, gamb, gmcb, m, level, lo, w, cand)
+                if _consistent(cand, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+                    for i in range(n):
+                        lo[i] = cand[i]
+                    done += step
+        # one unit more crosses the guard: switch there
+        _apply(phib, gamb, gmcb, m, 0, lo, w, cand)
+        for i in range(n):
+            x[i] = cand[i]
+        remaining -= done + 1
+        violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+        switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+        events += 1
+        if events > 1000:
+            return -1
+    return events
+
+
+@_jit
+def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_off,
+             a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, phib, gamb, gmcb,
+             x_rec, w_rec, m_rec, c_rec):
+    """Advance the closed loop over ticks k_start .. k_stop-1 (controller, record, plant), recording
+    every ``ip[I_REC_EVERY]`` ticks; tick ``ip[I_N_TOTAL]`` (the end) is recorded, not propagated.
+    Returns (events, status); status 0 ok, 1 chattering, 2 not finite."""
+    n = x.shape[0]
+    n_w = b.shape[1]
+    n_el = el_kind.shape[0]
+    h = fp[F_H]
+    delay = ip[I_DELAY]
+    rec_every = ip[I_REC_EVERY]
+    w = np.zeros(n_w)
+    xn = np.empty(n)
+    f = np.empty(n)
+    phireq = np.empty(max(n_el, 1))
+    mask = np.zeros(max(n_el, 1), dtype=np.int64)
+    events = 0
+    for k in range(k_start, k_stop):
+        # ---- limits of the command (static, or the back-EMF limit of a synchronous motor)
+        hi = fp[F_CMD_MAX]
+        lo = -hi
+        if ip[I_LIMIT_KIND] == 2:
+            omega = _dot_row(rows, 3, x)
+            if fp[F_R] > 0.0:
+                hi = min(fp[F_CMD_MAX], max(0.0, (fp[F_U] - fp[F_KE] * omega) / fp[F_R]))
+                lo = -min(fp[F_CMD_MAX], max(0.0, (fp[F_U] + fp[F_KE] * omega) / fp[F_R]))
+        # ---- controller
+        if ip[I_CONTROL] == 1:
+            if ip[I_HAS_POS] == 1 and k % ip[I_N_POS] == 0:
+                y = _quantize(_dot_row(rows, 0, x), fp[F_RES])
+                cs[S_YPOS] = y
+                vset = fp[F_KV] * (ref[k, 0] - y) + fp[F_KFFV] * ref[k, 1]
+                if vset > fp[F_VMAX]:
+                    vset = fp[F_VMAX]
+                elif vset < -fp[F_VMAX]:
+                    vset = -fp[F_VMAX]
+                cs[S_VSET] = vset
+            if k % ip[I_N_SPD] == 0:
+                mode_speed = ip[I_SPEED_MODE]
+                if mode_speed == 0:
+                    vm = _dot_row(rows, 1, x)
+                else:
+                    yq = _quantize(_dot_row(rows, 1, x), fp[F_RES])
+                    if mode_speed == 1:
+                        vm = (yq - cs[S_Y1]) / fp[F_T_SPD]
+                    else:
+                        vm = (yq - cs[S_Y2]) / (2.0 * fp[F_T_SPD])
+                    cs[S_Y2] = cs[S_Y1]
+                    cs[S_Y1] = yq
+                cs[S_VMEAS] = vm
+                vset = cs[S_VSET] if ip[I_HAS_POS] == 1 else ref[k, 0]
+                e = vset - vm
+                cs[S_VERR] = e
+                structure = ip[I_STRUCT]
+                if structure == 0:
+                    u = fp[F_KP] * e
+                elif structure == 1:
+                    u = fp[F_KP] * e + cs[S_I]
+                else:
+                    u = cs[S_I] - fp[F_KP] * vm
+                if ip[I_HAS_POS] == 1:
+                    u += fp[F_KFFA] * ref[k, 2]
+                if ip[I_HAS_CUR] == 1:
+                    limit_hi = fp[F_IMAX]
+                    limit_lo = -fp[F_IMAX]
+                    cs[S_ISET] = min(max(u, limit_lo), limit_hi)
+                else:
+                    u += cmd_off[k]
+                    limit_hi = hi
+                    limit_lo = lo
+                    cs[S_CMD_RAW] = u
+                    cs[S_CMD] = min(max(u, lo), hi)
+                if structure != 0:
+                    windup = ip[I_AW] == 1 and ((u > limit_hi and e > 0.0) or (u < limit_lo and e < 0.0))
+                    if not windup:
+                        cs[S_I] += fp[F_KI_STEP] * e
+            if ip[I_HAS_CUR] == 1 and k % ip[I_N_CUR] == 0:
+                im = _dot_row(rows, 2, x)
+                ei = cs[S_ISET] - im
+                uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k]
+                cs[S_CMD_RAW] = uv
+                cs[S_CMD] = min(max(uv, lo), hi)
+                windup = (uv > hi and ei > 0.0) or (uv < lo and ei < 0.0)
+                if not windup:
+                    cs[S_IC] += fp[F_KIC_STEP] * ei
+        else:
+            u = ref[k, 0] + cmd_off[k]
+            cs[S_CMD_RAW] = u
+            cs[S_CMD] = min(max(u, lo), hi)
+        # ---- computation delay: the command computed now is applied `delay` ticks later
+        dbuf[k % (delay + 1)] = cs[S_CMD]
+        applied = dbuf[(k + 1) % (delay + 1)]  # written `delay` ticks ago: (k - delay) mod (delay + 1)
+        w[0] = applied
+        for i in range(1, n_w):
+            w[i] = dist[k, i - 1]
+        # ---- record the state at t_k with what is applied over [t_k, t_k+1)
+        if k % rec_every == 0:
+            r_i = k // rec_every
+            for i in range(n):
+                x_rec[r_i, i] = x[i]
+            for i in range(n_w):
+                w_rec[r_i, i] = w[i]
+            for j in range(n_el):
+                m_rec[r_i, j] = mode[j]
+            c_rec[r_i, 0] = ref[k, 0]
+            c_rec[r_i, 1] = ref[k, 1]
+            c_rec[r_i, 2] = cs[S_YPOS]
+            c_rec[r_i, 3] = cs[S_VSET]
+            c_rec[r_i, 4] = cs[S_VMEAS]
+            c_rec[r_i, 5] = cs[S_I]
+            c_rec[r_i, 6] = cs[S_CMD_RAW]
+            c_rec[r_i, 7] = cs[S_CMD]
+            c_rec[r_i, 8] = applied
+            c_rec[r_i, 9] = cs[S_ISET]
+            c_rec[r_i, 10] = _dot_row(rows, 2, x)
+        if k == ip[I_N_TOTAL]:
+            break
+        # ---- plant over one sample
+        if ip[I_USE_ZOH] == 1:
+            m = 0
+            for j in range(n_el):
+                m += mode[j] * radix[j]
+            levels = ip[I_LEVELS]
+            _apply(phib, gamb, gmcb, m, levels, x, w, xn)
+            # Written out rather than through _consistent: an inlined helper that contains a call
+            # makes numba reference-count all its array arguments on every pass (~280 ns a tick).
+            check = quick_check(xn, mode, el_kind, el_pos, el_vel, el_par) if n_el > 0 else 0
+            if check == 2:
+                hold = single_hold_ok(xn, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f)
+                if hold == 1:
+                    check = 0
+                elif hold == -1 and guards_ok(xn, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+                    check = 0
+            if check == 0:
+                for i in range(n):
+                    x[i] = xn[i]
+            elif ip[I_EXACT_EVENTS] == 1:
+                count = advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, phib, gamb, gmcb)
+                if count < 0:
+                    return events, 1
+                events += count
+            else:
+                count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par)
+                if count < 0:
+                    return events, 1
+                events += count
+        else:
+            count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par)
+            if count < 0:
+                return events, 1
+            events += count
+        for i in range(n):
+            if not math.isfinite(x[i]):
+                return events, 2
+    return events, 0
+
+
+
+_LOADED = False
+
+
+def ensure_loaded() -> float:
+    """Load (or, the first time on a machine, compile) the compiled functions; seconds spent.
+
+    Called before a simulation's clock starts, so ``wall_time_s`` measures simulation work and
+    the one-time cost of numba's cache is reported apart (it is ~0.3 s per process).
+    """
+    global _LOADED
+    if _LOADED or not HAVE_NUMBA:
+        return 0.0
+    import time
+
+    start = time.perf_counter()
+    n, n_w, n_el = 2, 1, 1
+    x = np.zeros(n)
+    w = np.zeros(n_w)
+    mode = np.ones(n_el, dtype=np.int64)
+    mask = np.zeros(n_el, dtype=np.int64)
+    a = np.zeros((n, n))
+    b = np.zeros((n, n_w))
+    kind = np.zeros(n_el, dtype=np.int64)
+    vec = np.zeros((n_el, n))
+    par = np.zeros((n_el, 4))
+    f = np.zeros(n)
+    phireq = np.zeros(n_el)
+    switch_modes(x, w, mode, mask, a, b, kind, vec, vec, vec, par, f, phireq)
+    rhs(x, w, mode, a, b, kind, vec, vec, vec, par, f, phireq)
+    ip = np.zeros(N_INT_PARAMS, dtype=np.int64)
+    ip[I_N_POS] = ip[I_N_SPD] = ip[I_N_CUR] = ip[I_REC_EVERY] = ip[I_NSUB] = 1
+    ip[I_USE_ZOH] = 1
+    fp = np.zeros(N_FLOAT_PARAMS)
+    fp[F_H] = 1.0
+    fp[F_CMD_MAX] = fp[F_VMAX] = fp[F_IMAX] = np.inf
+    run_loop(0, 1, x, mode, np.zeros(N_STATE), np.zeros(1), ip, fp, np.zeros((4, n)), np.zeros((2, 3)),
+             np.zeros((2, 0)), np.zeros(2), a, np.zeros((n, n_w)), np.zeros(0, dtype=np.int64), np.zeros((0, n)),
+             np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)), np.zeros(0, dtype=np.int64),
+             np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)),
+             np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)))
+    _LOADED = True
+    return time.perf_counter() - start
