@@ -10,8 +10,11 @@ description: |
   m_sensor 27.2 kg, k_structure 1e9 N/m, k_sensor 3.8e8 N/m, k_load 1e7 N/m.
   Values whose digits are damaged in the available text, read with the digits 0/1 that the
   extraction drops, and therefore CHOSEN: M_load 10.8 kg (printed ".8"), k_secondary 1e12 N/m
-  (printed "e2"), mu_structure 9.5, mu_secondary 7.7, mu_sensor 4.6548, mu_load 0.89 N/(m/s),
-  viscous friction in the motor guide 88.0 N/(m/s), Coulomb friction 42 N.
+  (printed "e2"), viscous friction in the motor guide 88.0 N/(m/s), Coulomb friction 42 N.
+  The material damping coefficients are printed as 9.5, 7.7, 4.6548 and .89 N/(m/s); taken
+  literally they give damping ratios of 1e-6 to 1e-4, which no bolted machine structure has.
+  They are read here as 9.5e4, 7.7e5, 4.6548e3 and 0.89e3 N/(m/s) (powers of ten lost in
+  the text), which gives 2.4 %, 2.5 %, 2.3 % and 4.3 % -- a CHOSEN reading.
   The primary, sensor head and load are held only by the motor force and the guide friction,
   so the undamped model has one rigid-body mode; the first flexible mode (structure and
   secondary on the bed) is the paper's "f_meca near 80 Hz".
@@ -24,10 +27,10 @@ model:
     - {name: sensor, mass: 27.2 kg}
     - {name: load, mass: 10.8 kg}
   couplings:
-    - {name: k_structure, between: [ground, structure], stiffness: 1.0e9 N/m, damping: 9.5 N*s/m}
-    - {name: k_secondary, between: [structure, secondary], stiffness: 1.0e12 N/m, damping: 7.7 N*s/m}
-    - {name: k_sensor, between: [primary, sensor], stiffness: 3.8e8 N/m, damping: 4.6548 N*s/m}
-    - {name: k_load, between: [primary, load], stiffness: 1.0e7 N/m, damping: 0.89 N*s/m}
+    - {name: k_structure, between: [ground, structure], stiffness: 1.0e9 N/m, damping: 9.5e4 N*s/m}
+    - {name: k_secondary, between: [structure, secondary], stiffness: 1.0e12 N/m, damping: 7.7e5 N*s/m}
+    - {name: k_sensor, between: [primary, sensor], stiffness: 3.8e8 N/m, damping: 4.6548e3 N*s/m}
+    - {name: k_load, between: [primary, load], stiffness: 1.0e7 N/m, damping: 0.89e3 N*s/m}
   friction:
     - {between: [secondary, primary], viscous: 88.0 N*s/m, coulomb: 42 N}
   inputs:

@@ -15,7 +15,7 @@ def test_version(cli):
     assert __version__ in result.stdout
 
 
-@pytest.mark.parametrize("command", ["validate", "modal", "run", "schema"])
+@pytest.mark.parametrize("command", ["validate", "modal", "run", "schema", "simulate"])
 def test_every_command_has_help_with_examples(cli, command):
     result = cli(command, "--help")
     assert result.exit_code == 0
@@ -83,3 +83,44 @@ def test_python_dash_m(tmp_path):
 
     done = subprocess.run([sys.executable, "-m", "mechsim", "--version"], capture_output=True, text=True)
     assert done.returncode == 0 and "mechsim" in done.stdout
+
+
+def test_simulate_json_has_the_fixed_keys(cli):
+    result = cli("simulate", CASES / "emps.yaml", "--json")
+    assert result.exit_code == 0, result.stderr
+    document = json.loads(result.stdout)
+    assert {"signals", "simulated_time_s", "wall_time_s", "steps"} <= set(document)
+    assert document["simulated_time_s"] == pytest.approx(24.84)
+    assert "position" in document["signals"]
+    assert document["steps"] == 24840
+
+
+def test_simulate_writes_csv_with_units(cli, tmp_path):
+    target = tmp_path / "emps.csv"
+    result = cli("simulate", CASES / "emps.yaml", "-o", target)
+    assert result.exit_code == 0, result.stderr
+    import pandas as pd
+
+    frame = pd.read_csv(target, index_col=0)
+    assert frame.index.name == "time [s]"
+    assert "position [m]" in frame.columns and "force [N]" in frame.columns
+    assert len(frame) == 24841
+
+
+def test_simulate_several_runs_write_one_file_each(cli, tmp_path):
+    target = tmp_path / "bldc.csv"
+    result = cli("simulate", CASES / "bldc_linear_actuator.yaml", "-o", target)
+    assert result.exit_code == 0, result.stderr
+    assert (tmp_path / "bldc_constant_current.csv").is_file() and (tmp_path / "bldc_modified.csv").is_file()
+
+
+def test_simulate_without_simulate_section_is_bad_input(cli):
+    result = cli("simulate", CASES / "sicomat_5m4s.yaml")
+    assert result.exit_code == 2
+    assert "no analyses.simulate section" in result.stderr
+
+
+def test_simulate_unknown_run(cli):
+    result = cli("simulate", CASES / "bldc_linear_actuator.yaml", "--run", "nope")
+    assert result.exit_code == 2
+    assert "constant_current, modified" in result.stderr

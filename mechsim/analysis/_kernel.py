@@ -27,7 +27,7 @@ try:  # numba is optional: fall back to plain Python (same results, much slower)
     _jit = numba.njit(cache=True, nogil=True)
     # Small helpers are inlined at numba-IR level: a call of a compiled function taking arrays
     # costs reference counting per array argument, measured at ~230 ns per call here.
-    _inline = numba.njit(cache=True, nogil=True, inline="always")
+    _inline = numba.njit(cache=True, nogil=True)
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only where numba is missing
     def _jit(function):
@@ -38,6 +38,14 @@ except ImportError:  # pragma: no cover - exercised only where numba is missing
 
 # element kinds (same numbers as mechsim.models.plant)
 COULOMB, BACKLASH, END_STOP, POWER_DAMPER, COMMUTATION = 0, 1, 2, 3, 4
+# A Coulomb contact whose stick/slip decision chatters (the force hovers at the breakaway limit
+# while stiff parts vibrate, so events pile up at one instant) is held stuck, its friction
+# saturated at the limit, for the rest of that sample: LOCKED. Counted and reported.
+LOCKED = 3
+ZENO_EVENTS = 8
+# A stuck contact breaks away when the holding force exceeds the static friction by this factor:
+# decisions at the limit then agree whatever path of rounding computed the state (~1e-15).
+HOLD_MARGIN = 1.0 + 1e-9
 
 # integer parameters
 I_CONTROL, I_HAS_POS, I_N_POS, I_N_SPD, I_SPEED_MODE, I_STRUCT, I_AW, I_HAS_CUR, I_N_CUR = range(9)
@@ -81,6 +89,15 @@ def _dot_row(matrix, j, x):
     total = 0.0
     for i in range(x.shape[0]):
         total += matrix[j, i] * x[i]
+    return total
+
+
+@_inline
+def _sdot(idx, val, cnt, j, x):
+    """Sparse row j @ x: measurement and guard rows have one or two non-zeros."""
+    total = 0.0
+    for p in range(cnt[j]):
+        total += val[j, p] * x[idx[j, p]]
     return total
 
 
@@ -143,7 +160,7 @@ def rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
     last = -1
     for j in range(n_el):
         phireq[j] = 0.0
-        if el_kind[j] == COULOMB and mode[j] == 0:
+        if el_kind[j] == COULOMB and (mode[j] == 0 or mode[j] == LOCKED):
             n_stuck += 1
             last = j
             continue
@@ -162,7 +179,7 @@ def rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
     stuck = np.empty(n_stuck, dtype=np.int64)
     c = 0
     for j in range(n_el):
-        if el_kind[j] == COULOMB and mode[j] == 0:
+        if el_kind[j] == COULOMB and (mode[j] == 0 or mode[j] == LOCKED):
             stuck[c] = j
             c += 1
     rg = np.empty((n_stuck, n_stuck))
@@ -180,6 +197,35 @@ def rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
 
 
 @_inline
+def quick_check_sparse(x, mode, el_kind, el_par, sp_i, sp_v, sp_n):
+    """:func:`quick_check` with the element rows in sparse form: row 2j is element j's position
+    row, row 2j+1 its rate row."""
+    result = 0
+    for j in range(el_kind.shape[0]):
+        kind = el_kind[j]
+        code = mode[j]
+        if kind == COULOMB:
+            if code == 0:
+                result = 2
+            elif code != LOCKED:
+                r = _sdot(sp_i, sp_v, sp_n, 2 * j + 1, x)
+                if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
+                    return 1
+        elif kind == BACKLASH:
+            s = _sdot(sp_i, sp_v, sp_n, 2 * j, x)
+            half = el_par[j, 2]
+            if (code == 0 and abs(s) > half) or (code == 1 and s < half) or (code == 2 and s > -half):
+                return 1
+        elif kind == END_STOP:
+            s = _sdot(sp_i, sp_v, sp_n, 2 * j, x)
+            if code == 0 and (s > el_par[j, 3] or s < el_par[j, 2]):
+                return 1
+            if (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
+                return 1
+    return result
+
+
+@_inline
 def quick_check(x, mode, el_kind, el_pos, el_vel, el_par):
     """0: every element consistent with its mode; 1: some guard violated; 2: only a stuck
     contact's holding force remains to be checked (needs the full right-hand side)."""
@@ -190,7 +236,7 @@ def quick_check(x, mode, el_kind, el_pos, el_vel, el_par):
         if kind == COULOMB:
             if code == 0:
                 result = 2
-            else:
+            elif code != LOCKED:
                 r = _dot_row(el_vel, j, x)
                 if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
                     return 1
@@ -208,34 +254,6 @@ def quick_check(x, mode, el_kind, el_pos, el_vel, el_par):
     return result
 
 
-@_inline
-def single_hold_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f):
-    """Holding-force check when exactly one Coulomb contact is stuck (the common case), inlined:
-    1 holds, 0 breaks away, -1 several contacts are stuck (use :func:`violated`)."""
-    n = x.shape[0]
-    stuck = -1
-    for j in range(el_kind.shape[0]):
-        if el_kind[j] == COULOMB and mode[j] == 0:
-            if stuck >= 0:
-                return -1
-            stuck = j
-    for i in range(n):
-        total = 0.0
-        for q in range(n):
-            total += a[i, q] * x[q]
-        for q in range(w.shape[0]):
-            total += b[i, q] * w[q]
-        f[i] = total
-    for j in range(el_kind.shape[0]):
-        if j != stuck:
-            phi = element_force(el_kind[j], mode[j], el_par, j, _dot_row(el_pos, j, x), _dot_row(el_vel, j, x))
-            if phi != 0.0:
-                for i in range(n):
-                    f[i] += el_inj[j, i] * phi
-    holding = _dot_row(el_vel, stuck, f) / _dot_rows(el_vel, stuck, el_inj, stuck)
-    return 1 if abs(holding) <= el_par[stuck, 1] else 0
-
-
 @_jit
 def violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
     """Mark (mask[j] = 1) every piecewise-linear element inconsistent with its mode at x; True if any."""
@@ -248,7 +266,7 @@ def violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phire
         if kind == COULOMB:
             if code == 0:
                 need_hold = True
-            else:
+            elif code != LOCKED:
                 r = _dot_row(el_vel, j, x)
                 if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
                     mask[j] = 1
@@ -268,7 +286,7 @@ def violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phire
     if need_hold:
         rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
         for j in range(el_kind.shape[0]):
-            if el_kind[j] == COULOMB and mode[j] == 0 and abs(phireq[j]) > el_par[j, 1]:
+            if el_kind[j] == COULOMB and mode[j] == 0 and abs(phireq[j]) > el_par[j, 1] * HOLD_MARGIN:
                 mask[j] = 1
                 any_bad = True
     return any_bad
@@ -303,7 +321,7 @@ def switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par
         rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
         released = False
         for j in range(n_el):
-            if el_kind[j] == COULOMB and mode[j] == 0 and abs(phireq[j]) > el_par[j, 1]:
+            if el_kind[j] == COULOMB and mode[j] == 0 and abs(phireq[j]) > el_par[j, 1] * HOLD_MARGIN:
                 mode[j] = 1 if phireq[j] < 0.0 else 2
                 released = True
         if not released:
@@ -335,7 +353,7 @@ def _rk4(x, w, mode, dt, a, b, el_kind, el_pos, el_vel, el_inj, el_par, out, k1,
 
 
 @_jit
-def advance_rk4(x, w, mode, span, nsub, a, b, el_kind, el_pos, el_vel, el_inj, el_par):
+def advance_rk4(x, w, mode, span, nsub, a, b, el_kind, el_pos, el_vel, el_inj, el_par, stats):
     """Integrate ``span`` seconds with RK4 sub-steps, locating mode events by bisection.
 
     Returns the number of events, or -1 if more than 1000 events happen in one call (chattering)."""
@@ -377,9 +395,36 @@ def advance_rk4(x, w, mode, span, nsub, a, b, el_kind, el_pos, el_vel, el_inj, e
         violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
         switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
         events += 1
+        if events % ZENO_EVENTS == 0:  # many stick/slip decisions within one sample: friction chatter
+            _lock_chattering(x, mode, mask, el_kind, el_vel, el_inj, stats)
         if events > 1000:
             return -1
+    _unlock(mode)
     return events
+
+
+@_jit
+def _lock_chattering(x, mode, mask, el_kind, el_vel, el_inj, stats):
+    """Hold the chattering Coulomb contacts stuck (saturated) for the rest of the sample: those
+    stuck now or just switched. Backlash and end stops keep their events."""
+    locked = False
+    for j in range(el_kind.shape[0]):
+        if el_kind[j] == COULOMB and (mask[j] == 1 or mode[j] == 0):
+            mode[j] = LOCKED
+            locked = True
+            r = _dot_row(el_vel, j, x)
+            scale = r / _dot_rows(el_vel, j, el_inj, j)
+            for i in range(x.shape[0]):
+                x[i] -= el_inj[j, i] * scale
+    if locked:
+        stats[0] += 1
+
+
+@_inline
+def _unlock(mode):
+    for j in range(mode.shape[0]):
+        if mode[j] == LOCKED:
+            mode[j] = 0
 
 
 @_inline
@@ -396,20 +441,36 @@ def _apply(phib, gamb, gmcb, m, level, x, w, out):
 
 
 @_inline
-def _consistent(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
-    check = quick_check(x, mode, el_kind, el_pos, el_vel, el_par)
+def hold_check(x, w, m, mode, el_kind, el_par, holdb):
+    """True when every stuck Coulomb contact holds; its holding force is the precomputed affine
+    row of mode m, phi_req = -L @ [x, w, 1] (O(n) instead of a right-hand side)."""
+    n = x.shape[0]
+    n_w = w.shape[0]
+    for j in range(el_kind.shape[0]):
+        if el_kind[j] == COULOMB and mode[j] == 0:
+            total = holdb[m, j, n + n_w]
+            for i in range(n):
+                total += holdb[m, j, i] * x[i]
+            for i in range(n_w):
+                total += holdb[m, j, n + i] * w[i]
+            if abs(total) > el_par[j, 1] * HOLD_MARGIN:
+                return False
+    return True
+
+
+@_inline
+def _consistent(x, w, m, mode, el_kind, el_par, el_i, el_v, el_n, holdb):
+    """The one consistency test of the exact path (the main loop uses the same two functions, so
+    a state is never judged differently by two code paths)."""
+    check = quick_check_sparse(x, mode, el_kind, el_par, el_i, el_v, el_n)
     if check == 2:
-        hold = single_hold_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f)
-        if hold == 1:
-            return True
-        if hold == 0:
-            return False
-        return guards_ok(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+        return hold_check(x, w, m, mode, el_kind, el_par, holdb)
     return check == 0
 
 
 @_jit
-def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, phib, gamb, gmcb):
+def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n, radix,
+                  phib, gamb, gmcb, holdb, stats):
     """One sample of exact zero-order-hold propagation with events.
 
     The sample is 2^levels time units; ``phib[m, i]`` propagates mode m over 2^i units. An event
@@ -429,19 +490,22 @@ def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_
     while remaining > 0:
         m = 0
         for j in range(n_el):
-            m += mode[j] * radix[j]
-        # the whole remaining span in the current mode, if no guard objects
-        for i in range(n):
-            lo[i] = x[i]
-        for level in range(levels, -1, -1):
-            if remaining & (np.int64(1) << level):
-                _apply(phib, gamb, gmcb, m, level, lo, w, cand)
-                for i in range(n):
-                    lo[i] = cand[i]
-        if _consistent(lo, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+            m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
+        # the whole remaining span in the current mode, if no guard objects (the caller has
+        # already found the whole sample inconsistent, so the first pass goes straight to bisection)
+        if events > 0:
             for i in range(n):
-                x[i] = lo[i]
-            return events
+                lo[i] = x[i]
+            for level in range(levels, -1, -1):
+                if remaining & (np.int64(1) << level):
+                    _apply(phib, gamb, gmcb, m, level, lo, w, cand)
+                    for i in range(n):
+                        lo[i] = cand[i]
+            if _consistent(lo, w, m, mode, el_kind, el_par, el_i, el_v, el_n, holdb):
+                for i in range(n):
+                    x[i] = lo[i]
+                _unlock(mode)
+                return events
         # bisection: the largest number of units after which every guard still holds
         for i in range(n):
             lo[i] = x[i]
@@ -450,7 +514,7 @@ def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_
             step = np.int64(1) << level
             if done + step < remaining:
                 _apply(phib, gamb, gmcb, m, level, lo, w, cand)
-                if _consistent(cand, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
+                if _consistent(cand, w, m, mode, el_kind, el_par, el_i, el_v, el_n, holdb):
                     for i in range(n):
                         lo[i] = cand[i]
                     done += step
@@ -462,18 +526,21 @@ def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_
         violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
         switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
         events += 1
+        if events % ZENO_EVENTS == 0:  # many stick/slip decisions within one sample: friction chatter
+            _lock_chattering(x, mode, mask, el_kind, el_vel, el_inj, stats)
         if events > 1000:
             return -1
+    _unlock(mode)
     return events
 
 
 @_jit
-def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_off,
-             a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, phib, gamb, gmcb,
-             x_rec, w_rec, m_rec, c_rec):
+def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+             a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n, radix, phib, gamb, gmcb, phit, gamt, holdb,
+             x_rec, w_rec, m_rec, c_rec, stats):
     """Advance the closed loop over ticks k_start .. k_stop-1 (controller, record, plant), recording
     every ``ip[I_REC_EVERY]`` ticks; tick ``ip[I_N_TOTAL]`` (the end) is recorded, not propagated.
-    Returns (events, status); status 0 ok, 1 chattering, 2 not finite."""
+    Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
     n = x.shape[0]
     n_w = b.shape[1]
     n_el = el_kind.shape[0]
@@ -491,14 +558,14 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_of
         hi = fp[F_CMD_MAX]
         lo = -hi
         if ip[I_LIMIT_KIND] == 2:
-            omega = _dot_row(rows, 3, x)
+            omega = _sdot(rows_i, rows_v, rows_n, 3, x)
             if fp[F_R] > 0.0:
                 hi = min(fp[F_CMD_MAX], max(0.0, (fp[F_U] - fp[F_KE] * omega) / fp[F_R]))
                 lo = -min(fp[F_CMD_MAX], max(0.0, (fp[F_U] + fp[F_KE] * omega) / fp[F_R]))
         # ---- controller
         if ip[I_CONTROL] == 1:
             if ip[I_HAS_POS] == 1 and k % ip[I_N_POS] == 0:
-                y = _quantize(_dot_row(rows, 0, x), fp[F_RES])
+                y = _quantize(_sdot(rows_i, rows_v, rows_n, 0, x), fp[F_RES])
                 cs[S_YPOS] = y
                 vset = fp[F_KV] * (ref[k, 0] - y) + fp[F_KFFV] * ref[k, 1]
                 if vset > fp[F_VMAX]:
@@ -509,9 +576,9 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_of
             if k % ip[I_N_SPD] == 0:
                 mode_speed = ip[I_SPEED_MODE]
                 if mode_speed == 0:
-                    vm = _dot_row(rows, 1, x)
+                    vm = _sdot(rows_i, rows_v, rows_n, 1, x)
                 else:
-                    yq = _quantize(_dot_row(rows, 1, x), fp[F_RES])
+                    yq = _quantize(_sdot(rows_i, rows_v, rows_n, 1, x), fp[F_RES])
                     if mode_speed == 1:
                         vm = (yq - cs[S_Y1]) / fp[F_T_SPD]
                     else:
@@ -546,7 +613,7 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_of
                     if not windup:
                         cs[S_I] += fp[F_KI_STEP] * e
             if ip[I_HAS_CUR] == 1 and k % ip[I_N_CUR] == 0:
-                im = _dot_row(rows, 2, x)
+                im = _sdot(rows_i, rows_v, rows_n, 2, x)
                 ei = cs[S_ISET] - im
                 uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k]
                 cs[S_CMD_RAW] = uv
@@ -564,6 +631,20 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_of
         w[0] = applied
         for i in range(1, n_w):
             w[i] = dist[k, i - 1]
+        # the inputs jump at the sample instant: a stuck contact that cannot hold the new inputs
+        # breaks away now, not one bisection unit later
+        if n_el > 0 and quick_check_sparse(x, mode, el_kind, el_par, el_i, el_v, el_n) == 2:
+            m = 0
+            for j in range(n_el):
+                m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
+            if ip[I_USE_ZOH] == 1:
+                holds = hold_check(x, w, m, mode, el_kind, el_par, holdb)
+            else:
+                holds = not violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+            if not holds:
+                violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+                switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+                events += 1
         # ---- record the state at t_k with what is applied over [t_k, t_k+1)
         if k % rec_every == 0:
             r_i = k // rec_every
@@ -583,47 +664,60 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, ref, dist, cmd_of
             c_rec[r_i, 7] = cs[S_CMD]
             c_rec[r_i, 8] = applied
             c_rec[r_i, 9] = cs[S_ISET]
-            c_rec[r_i, 10] = _dot_row(rows, 2, x)
+            c_rec[r_i, 10] = _sdot(rows_i, rows_v, rows_n, 2, x)
         if k == ip[I_N_TOTAL]:
             break
         # ---- plant over one sample
         if ip[I_USE_ZOH] == 1:
             m = 0
             for j in range(n_el):
-                m += mode[j] * radix[j]
+                m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
             levels = ip[I_LEVELS]
-            _apply(phib, gamb, gmcb, m, levels, x, w, xn)
+            # 2-D views of this mode's whole-sample table: contiguous inner loops (~40 % faster)
+            p_m = phit[m]
+            g_m = gamt[m]
+            c_m = gmcb[m, levels]
+            for i in range(n):
+                xn[i] = c_m[i]
+            for q in range(n):  # column form: independent updates of xn vectorise (no reduction chain)
+                xq = x[q]
+                for i in range(n):
+                    xn[i] += p_m[q, i] * xq
+            for q in range(n_w):
+                wq = w[q]
+                for i in range(n):
+                    xn[i] += g_m[q, i] * wq
             # Written out rather than through _consistent: an inlined helper that contains a call
             # makes numba reference-count all its array arguments on every pass (~280 ns a tick).
-            check = quick_check(xn, mode, el_kind, el_pos, el_vel, el_par) if n_el > 0 else 0
-            if check == 2:
-                hold = single_hold_ok(xn, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f)
-                if hold == 1:
-                    check = 0
-                elif hold == -1 and guards_ok(xn, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask):
-                    check = 0
+            check = quick_check_sparse(xn, mode, el_kind, el_par, el_i, el_v, el_n) if n_el > 0 else 0
+            if check == 2 and hold_check(xn, w, m, mode, el_kind, el_par, holdb):
+                check = 0
             if check == 0:
                 for i in range(n):
                     x[i] = xn[i]
             elif ip[I_EXACT_EVENTS] == 1:
-                count = advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, phib, gamb, gmcb)
+                stats[1] += 1
+                count = advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n,
+                                      radix, phib, gamb, gmcb, holdb, stats)
                 if count < 0:
-                    return events, 1
+                    return events, 1, k
                 events += count
             else:
-                count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par)
+                count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par, stats)
                 if count < 0:
-                    return events, 1
+                    return events, 1, k
                 events += count
         else:
-            count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par)
+            count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par, stats)
             if count < 0:
-                return events, 1
+                return events, 1, k
             events += count
+        total = 0.0
         for i in range(n):
-            if not math.isfinite(x[i]):
-                return events, 2
-    return events, 0
+            total += x[i]
+        if not math.isfinite(total):  # a NaN or inf anywhere makes the sum non-finite
+            return events, 2, k
+    return events, 0, k_stop
 
 
 
@@ -662,10 +756,15 @@ def ensure_loaded() -> float:
     fp = np.zeros(N_FLOAT_PARAMS)
     fp[F_H] = 1.0
     fp[F_CMD_MAX] = fp[F_VMAX] = fp[F_IMAX] = np.inf
-    run_loop(0, 1, x, mode, np.zeros(N_STATE), np.zeros(1), ip, fp, np.zeros((4, n)), np.zeros((2, 3)),
+    z_i = np.zeros((4, n), dtype=np.int64)
+    run_loop(0, 1, x, mode, np.zeros(N_STATE), np.zeros(1), ip, fp, np.zeros((4, n)), z_i, np.zeros((4, n)),
+             np.zeros(4, dtype=np.int64), np.zeros((2, 3)),
              np.zeros((2, 0)), np.zeros(2), a, np.zeros((n, n_w)), np.zeros(0, dtype=np.int64), np.zeros((0, n)),
-             np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)), np.zeros(0, dtype=np.int64),
-             np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)),
-             np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)))
+             np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)), np.zeros((0, n), dtype=np.int64), np.zeros((0, n)),
+             np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+             np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)), np.zeros((1, n, n)),
+             np.zeros((1, n_w, n)), np.zeros((1, 0, n + n_w + 1)),
+             np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
+             np.zeros(2, dtype=np.int64))
     _LOADED = True
     return time.perf_counter() - start

@@ -53,6 +53,9 @@ class SimulationResult:
     substeps: int | None
     notes: tuple[str, ...] = field(default=())
     jit_time_s: float = 0.0  # one-time load/compile of the compiled kernel, not in wall_time_s
+    # wall_time_s covers setup (signals, exact-hold tables) and integration; naming the results
+    # (body positions, accelerations, element forces) is timed apart
+    postprocessing_time_s: float = 0.0
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -86,6 +89,7 @@ class SimulationResult:
             "wall_time_s": self.wall_time_s,
             "real_time_factor": self.real_time_factor,
             "jit_time_s": self.jit_time_s,
+            "postprocessing_time_s": self.postprocessing_time_s,
             "steps": self.steps,
             "events": self.events,
             "method": self.method,
@@ -143,7 +147,7 @@ def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray) -> np.ndarray:
     return mode
 
 
-EVENT_LEVELS = 30  # exact event location to h / 2^30
+EVENT_LEVELS = 20  # exact event location to h / 2^20 (0.1 ns at 8 kHz)
 EXACT_EVENT_MAX_MODES = 243
 
 
@@ -163,9 +167,11 @@ def _zoh_tables(plant: Plant, h: float, levels: int):
     phib = np.empty((len(modes), levels + 1, n, n))
     gamb = np.empty((len(modes), levels + 1, n, n_w))
     gmcb = np.empty((len(modes), levels + 1, n))
+    holdb = np.zeros((len(modes), len(plant.elements), size))
     aug = np.zeros((len(modes), size, size))
     for modes_vector in modes:
         m = plant.mode_index(modes_vector)
+        holdb[m] = plant.holding_rows(modes_vector)
         a_m, b_m, e_m = plant.affine(modes_vector)
         aug[m, :n, :n] = a_m
         aug[m, :n, n: n + n_w] = b_m
@@ -177,7 +183,20 @@ def _zoh_tables(plant: Plant, h: float, levels: int):
         for level in range(levels):
             phib[:, level], gamb[:, level], gmcb[:, level] = power[:, :n, :n], power[:, :n, n: n + n_w], power[:, :n, -1]
             power = power @ power  # all modes at once
-    return phib, gamb, gmcb
+    return phib, gamb, gmcb, holdb
+
+
+def _sparse_rows(rows: np.ndarray):
+    """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
+    count = np.count_nonzero(rows, axis=1).astype(np.int64)
+    width = max(1, int(count.max()) if count.size else 1)
+    idx = np.zeros((rows.shape[0], width), dtype=np.int64)
+    val = np.zeros((rows.shape[0], width))
+    for j, row in enumerate(rows):
+        nz = np.nonzero(row)[0]
+        idx[j, : nz.size] = nz
+        val[j, : nz.size] = row[nz]
+    return idx, val, count
 
 
 def _fastest_rate(plant: Plant) -> float:
@@ -332,18 +351,24 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     use_zoh = method in ("auto", "zoh") and pwl and plant.mode_count() <= ZOH_MAX_MODES
     if method == "zoh" and not use_zoh:
         raise AnalysisError(f"too many mode combinations ({plant.mode_count()}) for exact propagation; use rk4")
-    nsub = solver.substeps or max(2, int(math.ceil(h * _fastest_rate(plant) / OMEGA_H)))
+    exact_events = use_zoh and plant.mode_count() <= EXACT_EVENT_MAX_MODES and len(plant.elements) > 0
+    if solver.substeps:
+        nsub = solver.substeps
+    elif use_zoh and (exact_events or not plant.elements):
+        nsub = 1  # not used: the exact path never sub-steps
+    else:
+        nsub = max(2, int(math.ceil(h * _fastest_rate(plant) / OMEGA_H)))
     a = np.ascontiguousarray(plant.a)
     b = np.ascontiguousarray(plant.b)
     kind, pos, vel, inj, par = _element_arrays(plant)
-    exact_events = use_zoh and plant.mode_count() <= EXACT_EVENT_MAX_MODES and len(plant.elements) > 0
     levels = EVENT_LEVELS if exact_events else 0
     if use_zoh:
-        phi, gam, gmc = _zoh_tables(plant, h, levels)
+        phi, gam, gmc, hold = _zoh_tables(plant, h, levels)
     else:
         phi = np.zeros((1, 1, plant.order, plant.order))
         gam = np.zeros((1, 1, plant.order, b.shape[1]))
         gmc = np.zeros((1, 1, plant.order))
+        hold = np.zeros((1, len(plant.elements), plant.order + b.shape[1] + 1))
     radix = plant.radix()
     ip, fp, rows = _controller_params(controller, plant, h, use_zoh, nsub, rec_every, n_total)
     ip[k.I_LEVELS] = levels
@@ -367,8 +392,16 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     w_rec = np.zeros((n_rec, b.shape[1]))
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
     c_rec = np.zeros((n_rec, k.N_INTERNAL))
-    args = (x, mode, cs, dbuf, ip, fp, np.ascontiguousarray(rows), ref, dist, offset, a, b, kind, pos, vel, inj, par,
-            radix, phi, gam, gmc, x_rec, w_rec, m_rec, c_rec)
+    stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, -]
+    rows = np.ascontiguousarray(rows)
+    rows_i, rows_v, rows_n = _sparse_rows(rows)
+    el_rows = np.zeros((2 * len(plant.elements), plant.order))
+    el_rows[0::2], el_rows[1::2] = pos, vel
+    el_i, el_v, el_n = _sparse_rows(el_rows)
+    phit = np.ascontiguousarray(np.swapaxes(phi[:, -1], 1, 2))  # whole-sample tables, transposed for the column form
+    gamt = np.ascontiguousarray(np.swapaxes(gam[:, -1], 1, 2))
+    args = (x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
+            el_i, el_v, el_n, radix, phi, gam, gmc, phit, gamt, hold, x_rec, w_rec, m_rec, c_rec, stats)
     events = 0
     tick = 0
     chunk = n_total + 1
@@ -377,13 +410,13 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
         chunk = 20000
     while tick <= n_total:
         stop = min(tick + chunk, n_total + 1)
-        count, status = k.run_loop(tick, stop, *args)
+        count, status, where = k.run_loop(tick, stop, *args)
         events += count
         if status == 1:
-            raise AnalysisError(f"{name}: more than 1000 mode events within one sample near t = {tick * h:.6g} s (chattering); "
+            raise AnalysisError(f"{name}: more than 1000 mode events within one sample at t = {where * h:.6g} s (chattering); "
                                 "check friction and contact parameters")
         if status == 2:
-            raise AnalysisError(f"{name}: the state became infinite or NaN near t = {tick * h:.6g} s (unstable loop?)")
+            raise AnalysisError(f"{name}: the state became infinite or NaN at t = {where * h:.6g} s (unstable loop?)")
         tick = stop
         if progress is not None and chunk <= n_total:
             elapsed = time.perf_counter() - kernel_start
@@ -399,7 +432,12 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     else:
         method_name = f"RK4, {nsub} sub-steps per sample, event location by bisection"
     time_grid = grid[::rec_every][:n_rec]
-    result = _assemble(plant, controller, name, time_grid, x_rec, w_rec, m_rec, c_rec, duration,
+    notes = []
+    if stats[0]:
+        notes.append(f"in {int(stats[0])} sample(s) a friction contact chattered at its breakaway force (stiff parts "
+                     "vibrating while the force hovers at the limit); it was held stuck at the limit for the rest of "
+                     "those samples")
+    result = _assemble(plant, controller, name, time_grid, x_rec, w_rec, m_rec, c_rec, duration, notes=notes,
                        steps=n_total, events=events, method=method_name, sample_time=h,
                        substeps=nsub if (not use_zoh or (plant.elements and not exact_events)) else None, start=start,
                        jit_seconds=jit_seconds)
@@ -408,6 +446,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
 
 def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, duration, *, steps, events, method,
               sample_time, substeps, start, notes=(), jit_seconds=0.0):
+    integrated = time.perf_counter()
     f_rec, phi_rec = derivatives(plant, x_rec, w_rec, m_rec)
     signals: dict[str, Signal] = {}
 
@@ -447,15 +486,20 @@ def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, dur
         if element.kind in MODE_NAMES:
             add(f"{element.name}:mode", "code", m_rec[:, j], "mode code: " + ", ".join(f"{c}={n_}" for c, n_ in enumerate(MODE_NAMES[element.kind])))
     if controller is not None:
-        dof_unit = "m"
+        def output_unit(name: str) -> str:
+            return linear.output_units[linear.output_names.index(name)]
+
+        speed_unit = output_unit(controller.speed.output)
+        if controller.speed.from_position is not None:
+            speed_unit += "/s"
         if controller.position is not None:
-            add("position_reference", dof_unit if _linear_row(plant, controller.position.row) else "rad", c_rec[:, 0], "position set-point")
-            add("position_reference_rate", "m/s" if _linear_row(plant, controller.position.row) else "rad/s", c_rec[:, 1], "set-point velocity")
-            add("position_measured", "m" if _linear_row(plant, controller.position.row) else "rad", c_rec[:, 2], "position feedback (quantized)")
-            add("position_error", "m" if _linear_row(plant, controller.position.row) else "rad", c_rec[:, 0] - c_rec[:, 2], "set-point minus feedback")
+            position_unit = output_unit(controller.position.output)
+            add("position_reference", position_unit, c_rec[:, 0], "position set-point")
+            add("position_reference_rate", f"{position_unit}/s", c_rec[:, 1], "set-point velocity")
+            add("position_measured", position_unit, c_rec[:, 2], "position feedback (quantized)")
+            add("position_error", position_unit, c_rec[:, 0] - c_rec[:, 2], "set-point minus feedback")
         else:
-            add("speed_reference", "", c_rec[:, 0], "speed set-point")
-        speed_unit = "m/s" if _linear_row(plant, controller.speed.row) else "rad/s"
+            add("speed_reference", speed_unit, c_rec[:, 0], "speed set-point")
         add("speed_setpoint", speed_unit, c_rec[:, 3] if controller.position is not None else c_rec[:, 0], "speed loop set-point")
         add("speed_measured", speed_unit, c_rec[:, 4], "speed feedback")
         if controller.speed.structure != "P":
@@ -465,17 +509,11 @@ def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, dur
             add("current_setpoint", "A", c_rec[:, 9], "current loop set-point")
     else:
         add("reference", "", c_rec[:, 0], "open-loop command signal")
-    wall = time.perf_counter() - start
+    wall = integrated - start
     return SimulationResult(name=name, time=np.asarray(t, float), signals=signals, simulated_time_s=float(duration),
                             wall_time_s=wall, steps=int(steps), events=int(events), method=method,
-                            sample_time=sample_time, substeps=substeps, notes=tuple(notes), jit_time_s=jit_seconds)
-
-
-def _linear_row(plant: Plant, row: np.ndarray) -> bool:
-    kinds = plant.system.linear.dof_kinds
-    n = plant.n_dof
-    active = [i for i in range(n) if row[i] != 0 or row[n + i] != 0]
-    return not active or kinds[active[0]] == "linear"
+                            sample_time=sample_time, substeps=substeps, notes=tuple(notes), jit_time_s=jit_seconds,
+                            postprocessing_time_s=time.perf_counter() - integrated)
 
 
 # ------------------------------------------------------------------ continuous / open loop
@@ -576,7 +614,9 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
 
     f = np.empty(n)
     phireq = np.empty(max(len(plant.elements), 1))
-    mode = initial_modes(plant, x0, np.zeros(b.shape[1]))
+    z0 = np.concatenate((x0, np.zeros(n_ctrl)))
+    command0, d0, _, _ = law(0.0, z0)
+    mode = initial_modes(plant, x0, np.concatenate(([command0], d0)))  # with the inputs at t = 0
 
     def rhs(t, z):
         cmd, d, dz, _ = law(t, z)

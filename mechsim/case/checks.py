@@ -26,6 +26,114 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
     """Record every cross-field problem of ``spec`` in ``ctx``."""
     if isinstance(spec.model, LumpedModelSpec):
         _check_lumped(spec.model, ctx)
+        _check_drive(spec, ctx)
+    _check_analyses(spec, ctx, base_dir)
+
+
+def _output_kind(model: LumpedModelSpec, name: str) -> str | None:
+    for y in model.outputs:
+        if y.name == name:
+            return "position" if y.position_of else ("velocity" if y.velocity_of else "acceleration")
+    return None
+
+
+def _check_drive(spec: CaseSpec, ctx: Context) -> None:
+    """Actuator and controller against the model: inputs and outputs exist and fit."""
+    model = spec.model
+    inputs = {u.name: u for u in model.inputs}
+    actuator = spec.actuator
+    if actuator is not None:
+        if actuator.input not in inputs:
+            names = ", ".join(inputs) or "none (add model.inputs)"
+            ctx.error("actuator.input", f"{actuator.input!r} is not a model input; inputs: {names}")
+        else:
+            u = inputs[actuator.input]
+            torque = u.torque_on is not None or u.torque_between is not None
+            if actuator.type in ("dc_motor", "bldc") and not torque:
+                ctx.error("actuator.input", f"a {actuator.type} drives a torque input; {actuator.input!r} is a force")
+    control = spec.control
+    if control is None:
+        return
+    if actuator is None:
+        ctx.error("control", "a controller needs an actuator section to act through")
+    outputs = {y.name for y in model.outputs}
+    if control.position is not None:
+        kind = _output_kind(model, control.position.measured)
+        if kind is None:
+            ctx.error("control.position.measured", f"{control.position.measured!r} is not a model output; outputs: {', '.join(outputs) or 'none'}")
+        elif kind != "position":
+            ctx.error("control.position.measured", f"{control.position.measured!r} is a {kind} output; position feedback needs a position_of output")
+    speed = control.speed
+    if speed.measured is not None:
+        kind = _output_kind(model, speed.measured)
+        if kind is None:
+            ctx.error("control.speed.measured", f"{speed.measured!r} is not a model output; outputs: {', '.join(outputs) or 'none'}")
+        elif kind != "velocity":
+            ctx.error("control.speed.measured", f"{speed.measured!r} is a {kind} output; speed feedback needs a velocity_of output")
+    if speed.from_position is not None and control.position is None:
+        ctx.error("control.speed.from_position", "deriving the speed from the position needs a position loop")
+    if speed.structure in ("PI", "IP") and speed.ti is None:
+        ctx.error("control.speed", f"structure {speed.structure} needs ti (integral time)")
+    if speed.structure == "P" and speed.ti is not None:
+        ctx.error("control.speed.ti", "structure P has no integral action; remove ti or use PI")
+    if control.sample_time is None:
+        for key, loop in (("position", control.position), ("speed", speed), ("current", control.current)):
+            if loop is not None and loop.sample_time is not None:
+                ctx.error(f"control.{key}.sample_time", "a loop period needs control.sample_time (the controller is continuous without it)")
+        if speed.from_position is not None:
+            ctx.error("control.speed.from_position", "a speed derived from position differences needs control.sample_time")
+        if control.delay:
+            ctx.error("control.delay", "a computation delay needs control.sample_time")
+        if control.position is not None and control.position.resolution is not None:
+            ctx.error("control.position.resolution", "encoder quantization needs control.sample_time")
+    if control.current is not None and actuator is not None and actuator.type not in ("dc_motor", "bldc"):
+        ctx.error("control.current", f"a current loop drives a dc_motor or bldc; a {actuator.type} actuator has none")
+
+
+def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
+    analyses = spec.analyses
+    if analyses.torque_speed is not None and (spec.actuator is None or spec.actuator.type == "force_source"):
+        ctx.error("analyses.torque_speed", "a torque-speed characteristic needs a motor actuator (dc_motor, bldc or synchronous)")
+    runs = analyses.simulate
+    if runs is None:
+        return
+    listed = isinstance(runs, tuple)
+    runs = runs if listed else (runs,)
+    model = spec.model
+    inputs = {u.name for u in getattr(model, "inputs", ())}
+    free = inputs - ({spec.actuator.input} if spec.actuator is not None else set())
+    bodies = {b.name for b in getattr(model, "bodies", ())}
+    names = set()
+    for i, run in enumerate(runs):
+        prefix = f"analyses.simulate[{i}]" if listed else "analyses.simulate"
+        if run.name is not None:
+            if run.name in names:
+                ctx.error(f"{prefix}.name", f"run name {run.name!r} is used twice")
+            names.add(run.name)
+        if run.duration is None and (run.reference is None or run.reference.type not in ("table", "trapezoid", "jerk_limited")):
+            ctx.error(prefix, "give a duration (only a table or a point-to-point reference has a natural end)")
+        if run.motor_model is not None and (spec.actuator is None or spec.actuator.type != "bldc"):
+            ctx.error(f"{prefix}.motor_model", "motor_model selects the BLDC model; this case has no bldc actuator")
+        signals = [(f"{prefix}.reference", run.reference)] + [
+            (f"{prefix}.disturbances[{j}].signal", d.signal) for j, d in enumerate(run.disturbances)]
+        for j, d in enumerate(run.disturbances):
+            if d.input is not None and d.input not in free:
+                why = "it is driven by the actuator" if spec.actuator is not None and d.input == spec.actuator.input else "it is not a model input"
+                ctx.error(f"{prefix}.disturbances[{j}].input", f"{d.input!r} cannot take a disturbance: {why}; free inputs: {', '.join(sorted(free)) or 'none'}")
+            if d.command is False:
+                ctx.error(f"{prefix}.disturbances[{j}].command", "write command: true, or give input instead")
+            if d.command and spec.actuator is None:
+                ctx.error(f"{prefix}.disturbances[{j}].command", "a command disturbance needs an actuator")
+        for key, signal in signals:
+            if signal is not None and signal.type == "table" and base_dir is not None:
+                target = Path(signal.file).expanduser()
+                target = target if target.is_absolute() else base_dir / target
+                if not target.is_file():
+                    ctx.error(f"{key}.file", f"data file not found: {target}")
+        for what in ("position", "velocity"):
+            for body in getattr(run.initial, what):
+                if body not in bodies:
+                    ctx.error(f"{prefix}.initial.{what}.{body}", f"unknown body {body!r}")
 
 
 def _expect(ctx: Context, path: str, kind: str, key: str) -> None:

@@ -304,7 +304,10 @@ class PositionLoopSpec:
     """Outer P position loop: v_set = gain*(r - y) + velocity_feedforward * dr/dt."""
 
     measured: str = spec("Model output used as position feedback.")
-    gain: float = spec("Position loop gain K_v [1/s].", quantity=True, minimum=0.0, exclusive=True)
+    gain: float = spec(
+        "Position loop gain K_v: speed set-point per position error [1/s when position and speed are "
+        "measured on the same coordinate; include the transmission ratio otherwise].",
+        quantity=True, minimum=0.0, exclusive=True)
     velocity_feedforward: float = spec("Velocity feed-forward factor (0 to 1).", default=0.0, minimum=0.0)
     acceleration_feedforward: float = spec("Acceleration feed-forward added to the command [command per m/s^2 or per rad/s^2].", default=0.0, quantity=True)
     max_velocity: float | None = spec("Speed set-point limit [m/s or rad/s].", default=None, quantity=True, minimum=0.0, exclusive=True)

@@ -8,12 +8,20 @@ from __future__ import annotations
 
 import importlib
 import logging
+import os
 import sys
 
-import click
+# mechsim's matrices are small (tens of states); OpenBLAS threads spinning beside the
+# single-threaded simulation loop made it 30 % slower on two cores (measured), and waking them
+# for a 13x13 expm costs more than the product. The CLI therefore runs BLAS single-threaded
+# unless the user says otherwise. Must happen before numpy is imported.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
-from .. import __version__
-from .errors import run_guarded
+import click  # noqa: E402
+
+from .. import __version__  # noqa: E402
+from .errors import run_guarded  # noqa: E402
 
 COMMANDS = {
     "validate": "mechsim.cli.validate:validate",

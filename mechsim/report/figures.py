@@ -69,3 +69,74 @@ def mode_shapes(modal, max_modes: int = 6):
     axis.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     figure.tight_layout()
     return figure
+
+
+RUN_STYLES = ["-", "--", ":", "-."]
+
+
+def _panel(axis, runs, names, ylabel):
+    plotted = False
+    for style, run in zip(RUN_STYLES * 4, runs):
+        for colour, name in zip(MODE_COLOURS * 2, names):
+            if name in run.signals:
+                label = name if len(runs) == 1 else f"{name} ({run.name})"
+                axis.plot(run.time, run.signals[name].values, style, color=colour, linewidth=1.1, label=label)
+                plotted = True
+    axis.set_ylabel(ylabel)
+    if plotted:
+        axis.legend(fontsize=7, loc="best")
+    return plotted
+
+
+def time_histories(runs, panels):
+    """Stacked time histories sharing the time axis; ``panels`` = [(signal names, y label), ...]."""
+    plt = _pyplot()
+    panels = [(names, label) for names, label in panels if any(n in r.signals for r in runs for n in names)]
+    figure, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False)
+    for axis, (names, label) in zip(axes[:, 0], panels):
+        _panel(axis, runs, names, label)
+    axes[-1, 0].set_xlabel("time [s]")
+    figure.tight_layout()
+    return figure
+
+
+def simulation_panels(run) -> list[tuple[list[str], str]]:
+    """Which signals to show, grouped by quantity, with units from the result."""
+    def unit(name: str) -> str:
+        return run.signals[name].unit if name in run.signals else ""
+
+    panels = []
+    if "position_reference" in run.signals:
+        panels.append((["position_reference", "position_measured"], f"position [{unit('position_reference')}]"))
+        panels.append((["position_error"], f"position error [{unit('position_error')}]"))
+    if "speed_setpoint" in run.signals:
+        panels.append((["speed_setpoint", "speed_measured"], f"speed [{unit('speed_measured')}]"))
+    command = [n for n in ("command", "current_setpoint", "motor_voltage") if n in run.signals]
+    if command:
+        panels.append((command[:1], f"{command[0].replace('_', ' ')} [{unit(command[0])}]"))
+    if "motor_current" in run.signals:
+        panels.append((["motor_current"], "motor current [A]"))
+    bodies = [n for n in run.signals if n.startswith("x:")]
+    by_unit: dict[str, list[str]] = {}
+    for name in bodies:
+        by_unit.setdefault(unit(name), []).append(name)
+    for body_unit, names in by_unit.items():
+        panels.append((names[:8], f"body position [{body_unit}]"))
+    return panels
+
+
+def torque_speed_curves(curves):
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(6.5, 3.6))
+    styles = {model: style for model, style in zip(curves.speed_by_model, RUN_STYLES)}
+    for colour, (index, voltage) in zip(MODE_COLOURS, enumerate(curves.voltages)):
+        for model, speeds in curves.speed_by_model.items():
+            axis.plot(curves.torque, speeds[index] * 60 / (2 * np.pi), styles[model], color=colour,
+                      label=f"{voltage:g} V, {model.replace('_', ' ')}")
+    axis.set_xlabel("torque [N*m]")
+    axis.set_ylabel("speed [rpm]")
+    axis.set_ylim(bottom=0)
+    axis.set_title("Static torque-speed characteristic")
+    axis.legend(fontsize=7)
+    figure.tight_layout()
+    return figure

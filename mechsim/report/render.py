@@ -135,6 +135,8 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         date=report_date(),
         parameters=parameter_rows(case),
         modal=modal,
+        simulation=case_result.results.get("simulate"),
+        torque_speed=case_result.results.get("torque_speed"),
         figures=figures,
         wall_times=case_result.wall_times,
     )
@@ -148,4 +150,11 @@ def build_figures(case_result) -> dict[str, str]:
     modal = case_result.results.get("modal")
     if modal is not None and len(modal.modes) > 0:
         out["mode_shapes"] = fig.to_svg(fig.mode_shapes(modal))
+    simulation = case_result.results.get("simulate")
+    if simulation is not None:
+        runs = list(simulation.runs.values())
+        out["time_histories"] = fig.to_svg(fig.time_histories(runs, fig.simulation_panels(runs[0])))
+    curves = case_result.results.get("torque_speed")
+    if curves is not None:
+        out["torque_speed"] = fig.to_svg(fig.torque_speed_curves(curves))
     return out
