@@ -199,7 +199,8 @@ def rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
 @_inline
 def quick_check_sparse(x, mode, el_kind, el_par, sp_i, sp_v, sp_n):
     """:func:`quick_check` with the element rows in sparse form: row 2j is element j's position
-    row, row 2j+1 its rate row."""
+    row, row 2j+1 its rate row. Written without helper calls so LLVM inlines it into the loop
+    (a call that stays a call costs reference counting of its array arguments, ~50 ns)."""
     result = 0
     for j in range(el_kind.shape[0]):
         kind = el_kind[j]
@@ -208,20 +209,26 @@ def quick_check_sparse(x, mode, el_kind, el_par, sp_i, sp_v, sp_n):
             if code == 0:
                 result = 2
             elif code != LOCKED:
-                r = _sdot(sp_i, sp_v, sp_n, 2 * j + 1, x)
+                row = 2 * j + 1
+                r = 0.0
+                for p in range(sp_n[row]):
+                    r += sp_v[row, p] * x[sp_i[row, p]]
                 if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
                     return 1
-        elif kind == BACKLASH:
-            s = _sdot(sp_i, sp_v, sp_n, 2 * j, x)
-            half = el_par[j, 2]
-            if (code == 0 and abs(s) > half) or (code == 1 and s < half) or (code == 2 and s > -half):
-                return 1
-        elif kind == END_STOP:
-            s = _sdot(sp_i, sp_v, sp_n, 2 * j, x)
-            if code == 0 and (s > el_par[j, 3] or s < el_par[j, 2]):
-                return 1
-            if (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
-                return 1
+        elif kind == BACKLASH or kind == END_STOP:
+            row = 2 * j
+            s = 0.0
+            for p in range(sp_n[row]):
+                s += sp_v[row, p] * x[sp_i[row, p]]
+            if kind == BACKLASH:
+                half = el_par[j, 2]
+                if (code == 0 and abs(s) > half) or (code == 1 and s < half) or (code == 2 and s > -half):
+                    return 1
+            else:
+                if code == 0 and (s > el_par[j, 3] or s < el_par[j, 2]):
+                    return 1
+                if (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
+                    return 1
     return result
 
 

@@ -176,12 +176,12 @@ def _zoh_tables(plant: Plant, h: float, levels: int):
         aug[m, :n, :n] = a_m
         aug[m, :n, n: n + n_w] = b_m
         aug[m, :n, -1] = e_m
-    full = np.stack([scipy.linalg.expm(block * h) for block in aug])
-    phib[:, levels], gamb[:, levels], gmcb[:, levels] = full[:, :n, :n], full[:, :n, n: n + n_w], full[:, :n, -1]
-    if levels:
-        power = np.stack([scipy.linalg.expm(block * (h / 2.0**levels)) for block in aug])
-        for level in range(levels):
-            phib[:, level], gamb[:, level], gmcb[:, level] = power[:, :n, :n], power[:, :n, n: n + n_w], power[:, :n, -1]
+    # expm's own scaling and squaring, done for all levels at once: one expm per mode at the
+    # finest level, then squared up (the whole sample is the last square)
+    power = np.stack([scipy.linalg.expm(block * (h / 2.0**levels)) for block in aug])
+    for level in range(levels + 1):
+        phib[:, level], gamb[:, level], gmcb[:, level] = power[:, :n, :n], power[:, :n, n: n + n_w], power[:, :n, -1]
+        if level < levels:
             power = power @ power  # all modes at once
     return phib, gamb, gmcb, holdb
 

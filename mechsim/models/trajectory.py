@@ -85,19 +85,19 @@ class PiecewiseJerk:
 
     def sample(self, t: np.ndarray) -> Triple:
         rows, (t_end, p_end) = self._boundaries()
-        value = np.full_like(t, self.start, dtype=float)
-        rate = np.zeros_like(value)
-        acc = np.zeros_like(value)
-        starts = np.array([r[0] for r in rows])
-        index = np.searchsorted(starts, t, side="right") - 1
-        inside = (index >= 0) & (t < t_end)
-        for k, (t0, p0, v0, a0, j) in enumerate(rows):
-            sel = inside & (index == k)
-            tau = t[sel] - t0
-            value[sel] = p0 + v0 * tau + a0 * tau**2 / 2 + j * tau**3 / 6
-            rate[sel] = v0 + a0 * tau + j * tau**2 / 2
-            acc[sel] = a0 + j * tau
-        value[t >= t_end] = p_end
+        t = np.asarray(t, dtype=float)
+        if not rows:
+            z = np.zeros_like(t)
+            return z + self.start, z, z.copy()
+        # before the start and after the end the move is at rest: two extra constant segments
+        table = np.array([(self.time - 1e300, self.start, 0.0, 0.0, 0.0)] + rows + [(t_end, p_end, 0.0, 0.0, 0.0)])
+        index = np.searchsorted(table[:, 0], t, side="right") - 1
+        t0, p0, v0, a0, j = table[index].T
+        tau = t - t0
+        tau = np.where(index == 0, 0.0, tau)
+        value = p0 + tau * (v0 + tau * (a0 / 2 + tau * j / 6))
+        rate = v0 + tau * (a0 + tau * j / 2)
+        acc = a0 + j * tau
         return value, rate, acc
 
 
