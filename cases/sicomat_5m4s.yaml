@@ -41,3 +41,8 @@ model:
     - {name: sensor_velocity, velocity_of: sensor}
 analyses:
   modal: {}
+  reduce:
+    - {method: balanced, order: 6}
+    - {method: balanced-dc, order: 6}
+    - {method: modal, fmax: 200 Hz}
+    - {method: lumping, fmax: 200 Hz}

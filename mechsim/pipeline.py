@@ -28,8 +28,11 @@ class CaseResult:
 
 
 def _modal(case: Case, system: Any, spec) -> Any:
-    from .analysis.modal import modal_analysis
+    from .analysis.modal import modal_analysis, modal_analysis_state_space
+    from .models.linear import StateSpaceModel
 
+    if isinstance(system.linear, StateSpaceModel):
+        return modal_analysis_state_space(system.linear, modes=spec.modes)
     return modal_analysis(
         system.linear,
         modes=spec.modes,
@@ -96,6 +99,13 @@ def _simulate(case: Case, system: Any, spec, progress=None) -> Any:
     return SimulationSet(results)
 
 
+def _reduce(case: Case, system: Any, specs) -> Any:
+    from .reduction import reduce_system
+    from .reduction.base import ReductionSet
+
+    return ReductionSet(tuple(reduce_system(system, case.model, spec) for spec in specs))
+
+
 def _torque_speed(case: Case, system: Any, spec) -> Any:
     from .models.motor import torque_speed
 
@@ -105,13 +115,24 @@ def _torque_speed(case: Case, system: Any, spec) -> Any:
 # analysis key in the case -> runner(case, system, spec) -> result; run in this order
 ANALYSES: dict[str, Callable[[Case, Any, Any], Any]] = {
     "modal": _modal,
+    "reduce": _reduce,
     "simulate": _simulate,
     "torque_speed": _torque_speed,
 }
 
 
 def build(case: Case) -> Any:
-    """The System of a case."""
+    """The System of a case (reading a state-space model's matrices through mechsim.io)."""
+    if case.model.type == "state_space":
+        from .errors import CaseError, DataError
+        from .io.models import read_state_space
+
+        spec = case.model
+        try:
+            matrices = read_state_space(case.resolve(spec.file), spec.a, spec.b, spec.c, spec.d, spec.e)
+        except DataError as error:
+            raise CaseError([case.problem("model.file", str(error))]) from None
+        return build_system(spec, matrices=matrices)
     return build_system(case.model)
 
 

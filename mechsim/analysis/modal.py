@@ -377,3 +377,54 @@ def modal_analysis(
         damped_eigenvalues=damped_values,
         rigid_body_modes=rigid_count,
     )
+
+
+def modal_analysis_state_space(model, *, modes: int | None = None) -> ModalResult:
+    """Modes of a first-order model from its poles: one mode per complex pair or real pole.
+
+    Without M and K there are no undamped modes: ``frequency_hz`` is the natural frequency
+    ``|s| / (2 pi)`` of each pole, ``damping_ratio`` is ``-Re(s) / |s|``, shapes are the
+    eigenvectors over the states (normalised to a peak of 1) and participation their squared
+    magnitudes. Poles at s = 0 are reported as rigid-body (integrating) modes.
+    """
+    import scipy.linalg
+
+    if model.e is None:
+        values, vectors = scipy.linalg.eig(model.a)
+    else:
+        values, vectors = scipy.linalg.eig(model.a, model.e)
+    finite = np.isfinite(values)
+    values, vectors = values[finite], vectors[:, finite]
+    keep = values.imag >= 0
+    values, vectors = values[keep], vectors[:, keep]
+    order = np.argsort(np.abs(values))
+    values, vectors = values[order], vectors[:, order]
+    scale = float(np.max(np.abs(values))) if values.size else 1.0
+    count = len(values) if modes is None else min(modes, len(values))
+    result_modes = []
+    rigid_count = 0
+    for i in range(count):
+        s = values[i]
+        magnitude = abs(s)
+        rigid = magnitude <= 1e-9 * max(scale, 1e-300)
+        rigid_count += int(rigid)
+        vector = np.abs(vectors[:, i])
+        energy = vector**2
+        result_modes.append(Mode(
+            number=i + 1,
+            frequency_hz=0.0 if rigid else float(magnitude / (2 * np.pi)),
+            rigid_body=bool(rigid),
+            shape=vector / (vector.max() or 1.0),
+            participation=energy / (energy.sum() or 1.0),
+            damping_ratio=None if rigid else float(-s.real / magnitude),
+            damped_natural_frequency_hz=None if rigid else float(magnitude / (2 * np.pi)),
+        ))
+    return ModalResult(
+        dof_names=model.state_names,
+        dof_units=model.state_units or ("",) * len(model.state_names),
+        modes=tuple(result_modes),
+        undamped_method="poles of the state matrix (first-order model: no undamped modes)",
+        damped_method="dense eig of the state matrix",
+        damped_eigenvalues=values,
+        rigid_body_modes=rigid_count,
+    )

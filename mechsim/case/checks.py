@@ -27,7 +27,46 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
     if isinstance(spec.model, LumpedModelSpec):
         _check_lumped(spec.model, ctx)
         _check_drive(spec, ctx)
+    else:
+        if base_dir is not None:
+            target = Path(spec.model.file).expanduser()
+            target = target if target.is_absolute() else base_dir / target
+            if not target.is_file():
+                ctx.error("model.file", f"data file not found: {target}")
+            elif target.suffix.lower() not in (".mat", ".npz"):
+                ctx.error("model.file", f"a state-space model is read from .mat or .npz, not {target.suffix!r}")
+        for key in ("actuator", "control"):
+            if getattr(spec, key) is not None:
+                ctx.error(key, f"{key} needs a lumped model (this one is a state-space model)")
+        if spec.analyses.simulate is not None:
+            ctx.error("analyses.simulate", "simulation needs a lumped model; state-space models support modal and reduce")
     _check_analyses(spec, ctx, base_dir)
+    _check_reduce(spec, ctx)
+
+
+def _check_reduce(spec: CaseSpec, ctx: Context) -> None:
+    entries = spec.analyses.reduce or ()
+    lumped = isinstance(spec.model, LumpedModelSpec)
+    bodies = {b.name for b in spec.model.bodies} if lumped else set()
+    for i, entry in enumerate(entries):
+        path = f"analyses.reduce[{i}]"
+        if entry.method == "lumping":
+            if not lumped:
+                ctx.error(f"{path}.method", "lumping merges bodies; it needs a lumped model")
+            if entry.order is not None or entry.tol is not None:
+                ctx.error(path, "lumping is chosen by fmax or merge, not by order or tol")
+            for g, group in enumerate(entry.merge or ()):
+                if len(group) < 2:
+                    ctx.error(f"{path}.merge[{g}]", "a merge group needs at least two bodies")
+                for j, body in enumerate(group):
+                    if lumped and body not in bodies:
+                        ctx.error(f"{path}.merge[{g}][{j}]", f"unknown body {body!r}")
+        elif entry.merge is not None:
+            ctx.error(f"{path}.merge", f"merge is for lumping, not {entry.method}")
+        if entry.method.startswith("balanced") and entry.fmax is not None:
+            ctx.error(f"{path}.fmax", "balanced truncation is chosen by order or tol")
+        if entry.method == "modal" and entry.tol is not None:
+            ctx.error(f"{path}.tol", "modal truncation is chosen by order (modes) or fmax")
 
 
 def _output_kind(model: LumpedModelSpec, name: str) -> str | None:

@@ -218,7 +218,25 @@ class LumpedModelSpec:
     outputs: tuple[OutputSpec, ...] = spec("Outputs (positions, velocities, accelerations).", default=())
 
 
-ModelSpec = LumpedModelSpec
+@dataclass(frozen=True, kw_only=True)
+class StateSpaceModelSpec:
+    """A linear model from another tool: ``E x' = A x + B u, y = C x + D u`` read from a .mat or
+    .npz file (integer-typed matrices, e.g. uint8, are cast to float64)."""
+
+    __example__ = "{type: state_space, file: data/build.mat}"
+
+    type: Literal["state_space"] = spec("Model kind.")
+    file: str = spec("Data file (.mat or .npz), relative to the case file.")
+    a: str = spec("Name of the A matrix in the file.", default="A")
+    b: str = spec("Name of the B matrix.", default="B")
+    c: str = spec("Name of the C matrix.", default="C")
+    d: str | None = spec("Name of the D matrix (zero if absent from the file).", default="D")
+    e: str | None = spec("Name of the descriptor matrix E (identity if absent).", default="E")
+    inputs: tuple[str, ...] | None = spec("Input names.", default=None, default_doc="u1, u2, ...")
+    outputs: tuple[str, ...] | None = spec("Output names.", default=None, default_doc="y1, y2, ...")
+
+
+ModelSpec = LumpedModelSpec | StateSpaceModelSpec
 
 
 # --------------------------------------------------------------------------- actuators
@@ -522,10 +540,28 @@ class ModalSpec:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ReduceSpec:
+    """A model reduction (SICOMAT III.C) with its measured error."""
+
+    __exactly_one__ = (("order", "tol", "fmax", "merge"),)
+    __example__ = "{method: balanced, order: 6}"
+
+    method: Literal["balanced", "balanced-dc", "modal", "lumping"] = spec(
+        "balanced: balanced truncation; balanced-dc: singular perturbation (DC matched); modal: "
+        "eigenmode truncation with static correction; lumping: merge stiffly joined bodies."
+    )
+    order: int | None = spec("Order (states) of the reduced model; modal: number of modes kept.", default=None, minimum=1)
+    tol: float | None = spec("Balanced methods: drop states whose Hankel singular value is below tol * the largest.", default=None, minimum=0.0, exclusive=True)
+    fmax: float | None = spec("Modal: keep modes up to this frequency; lumping: couplings stiffer than this may be made rigid [Hz].", dimension="frequency", default=None, minimum=0.0, exclusive=True)
+    merge: tuple[tuple[str, ...], ...] | None = spec("Lumping: explicit groups of bodies to merge, e.g. [[structure, secondary]].", default=None)
+
+
+@dataclass(frozen=True, kw_only=True)
 class AnalysesSpec:
     """What `mechsim run` does with the case."""
 
     modal: ModalSpec | None = spec("Modal analysis.", default=None)
+    reduce: tuple[ReduceSpec, ...] | None = spec("Model reductions, each reported with its error.", default=None)
     simulate: SimulateSpec | tuple[SimulateSpec, ...] | None = spec("Time-domain simulation run(s).", default=None)
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
 

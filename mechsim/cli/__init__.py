@@ -26,6 +26,7 @@ from .errors import run_guarded  # noqa: E402
 COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
     "modal": "mechsim.cli.modal:modal",
+    "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
     "simulate": "mechsim.cli.simulate:simulate",
     "schema": "mechsim.cli.schema:schema",
@@ -36,6 +37,7 @@ Examples:
   mechsim validate cases/*.yaml
   mechsim modal cases/sicomat_5m4s.yaml --modes 5
   mechsim modal cases/sicomat_5m4s.yaml --json | python -m json.tool
+  mechsim reduce cases/sicomat_5m4s.yaml --method balanced --order 6
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
 

@@ -45,6 +45,7 @@ def _read_mat(path: Path) -> dict[str, np.ndarray]:
         raw = scipy.io.loadmat(str(path), squeeze_me=False)
     except NotImplementedError:
         raise DataError(path, "MATLAB v7.3 (HDF5) files are not supported; save with -v7") from None
+    raw = {k: (v.toarray() if hasattr(v, "toarray") else v) for k, v in raw.items()}  # sparse matrices (benchmarks)
     return {key: np.asarray(value) for key, value in raw.items() if not key.startswith("__") and isinstance(value, np.ndarray)}
 
 

@@ -27,7 +27,7 @@ def register(model_type: str):
 
 def build_system(model_spec, **inputs):
     """Build the System a case's ``model`` section describes."""
-    from . import drivetrain  # noqa: F401  (registers "lumped")
+    from . import drivetrain, statespace  # noqa: F401  (register "lumped" and "state_space")
 
     try:
         builder = _BUILDERS[model_spec.type]

@@ -29,7 +29,7 @@ def _pyplot():
 
     plt.rcParams.update({
         "svg.hashsalt": "mechsim",  # stable element ids: identical runs give identical SVG
-        "svg.fonttype": "path",
+        "svg.fonttype": "none",  # text stays text: 5x faster to write and smaller files
         "font.size": 9,
         "axes.grid": True,
         "grid.alpha": 0.3,
@@ -41,7 +41,7 @@ def _pyplot():
 def to_svg(figure) -> str:
     """Serialise a figure to an SVG string without a creation date (reproducible reports)."""
     buffer = io.StringIO()
-    figure.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": "mechsim"})
+    figure.savefig(buffer, format="svg", metadata={"Date": None, "Creator": "mechsim"})  # figures lay themselves out (constrained layout)
     _pyplot().close(figure)
     text = buffer.getvalue()
     start = text.find("<svg")
@@ -54,7 +54,7 @@ def mode_shapes(modal, max_modes: int = 6):
     flexible = [m for m in modal.modes if not m.rigid_body][:max_modes]
     rigid = [m for m in modal.modes if m.rigid_body][:2]
     shown = rigid + flexible
-    figure, axis = plt.subplots(figsize=(7.0, 3.4))
+    figure, axis = plt.subplots(figsize=(7.0, 3.4), layout="constrained")
     x = np.arange(len(modal.dof_names))
     for colour, mode in zip(MODE_COLOURS * 2, shown):
         peak = np.max(np.abs(mode.shape)) or 1.0
@@ -67,7 +67,6 @@ def mode_shapes(modal, max_modes: int = 6):
     axis.set_ylim(-1.15, 1.15)
     axis.set_title("Undamped mode shapes (each scaled to a peak of 1)")
     axis.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    figure.tight_layout()
     return figure
 
 
@@ -92,11 +91,10 @@ def time_histories(runs, panels):
     """Stacked time histories sharing the time axis; ``panels`` = [(signal names, y label), ...]."""
     plt = _pyplot()
     panels = [(names, label) for names, label in panels if any(n in r.signals for r in runs for n in names)]
-    figure, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False)
+    figure, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False, layout="constrained")
     for axis, (names, label) in zip(axes[:, 0], panels):
         _panel(axis, runs, names, label)
     axes[-1, 0].set_xlabel("time [s]")
-    figure.tight_layout()
     return figure
 
 
@@ -127,7 +125,7 @@ def simulation_panels(run) -> list[tuple[list[str], str]]:
 
 def torque_speed_curves(curves):
     plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(6.5, 3.6))
+    figure, axis = plt.subplots(figsize=(6.5, 3.6), layout="constrained")
     styles = {model: style for model, style in zip(curves.speed_by_model, RUN_STYLES)}
     for colour, (index, voltage) in zip(MODE_COLOURS, enumerate(curves.voltages)):
         for model, speeds in curves.speed_by_model.items():
@@ -138,5 +136,79 @@ def torque_speed_curves(curves):
     axis.set_ylim(bottom=0)
     axis.set_title("Static torque-speed characteristic")
     axis.legend(fontsize=7)
-    figure.tight_layout()
+    return figure
+
+
+def _pair_label(full, i: int, j: int) -> str:
+    out_unit = full.output_units[i] if full.output_units else ""
+    in_unit = full.input_units[j] if full.input_units else ""
+    unit = f" [{out_unit}/{in_unit}]" if out_unit or in_unit else ""
+    return f"{full.output_names[i]} / {full.input_names[j]}{unit}"
+
+
+def _pairs(full, limit: int = 4):
+    pairs = [(i, j) for i in range(len(full.output_names)) for j in range(len(full.input_names))]
+    return pairs[:limit], len(pairs)
+
+
+def hankel_values(result):
+    plt = _pyplot()
+    hsv = result.hankel_singular_values
+    figure, axis = plt.subplots(figsize=(6.5, 3.0), layout="constrained")
+    index = np.arange(1, len(hsv) + 1)
+    floor = max(hsv.max() * 1e-17, 1e-300)
+    values = np.maximum(hsv, floor)
+    kept = index <= result.cut
+    axis.bar(index[kept], values[kept], color=COLOURS["full"], label="kept")
+    axis.bar(index[~kept], values[~kept], color=COLOURS["reduced"], label="truncated")
+    axis.axvline(result.cut + 0.5, color=COLOURS["limit"], linestyle="--", linewidth=1, label=f"cut after {result.cut}")
+    axis.set_yscale("log")
+    axis.set_xlabel("index (stable part)")
+    axis.set_ylabel("Hankel singular value [-]")
+    axis.set_title(f"Hankel singular values: bound 2*sum(tail) = {result.error_bound:.3g}, "
+                   f"measured H-inf error {result.hinf_error:.3g}", fontsize=8)
+    axis.legend(fontsize=7)
+    return figure
+
+
+def bode_comparison(result):
+    plt = _pyplot()
+    data = result.responses
+    pairs, total = _pairs(result.full)
+    figure, axes = plt.subplots(2 * len(pairs), 1, figsize=(7.0, 2.2 * 2 * len(pairs)), sharex=True, squeeze=False, layout="constrained")
+    hz = data["omega"] / (2 * np.pi)
+    for k, (i, j) in enumerate(pairs):
+        mag, phase = axes[2 * k, 0], axes[2 * k + 1, 0]
+        for key, colour, style in (("full", COLOURS["full"], "-"), ("reduced", COLOURS["reduced"], "--")):
+            g = data[key][:, i, j]
+            mag.semilogx(hz, 20 * np.log10(np.maximum(np.abs(g), 1e-300)), style, color=colour, label=f"{key} (order {result.full_order if key == 'full' else result.order})")
+            phase.semilogx(hz, np.degrees(np.unwrap(np.angle(g))), style, color=colour)
+        mag.set_ylabel("magnitude [dB]")
+        phase.set_ylabel("phase [deg]")
+        mag.set_title(_pair_label(result.full, i, j), fontsize=8)
+        mag.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("frequency [Hz]")
+    from matplotlib.ticker import LogLocator, NullLocator
+
+    for axis in axes[:, 0]:
+        # minor ticks over ten decades on eight shared axes made this figure take seconds to draw
+        axis.xaxis.set_major_locator(LogLocator(numticks=12))
+        axis.xaxis.set_minor_locator(NullLocator())
+    if total > len(pairs):
+        figure.suptitle(f"first {len(pairs)} of {total} input-output pairs", fontsize=8)
+    return figure
+
+
+def step_comparison(result):
+    plt = _pyplot()
+    data = result.responses
+    pairs, total = _pairs(result.full)
+    figure, axes = plt.subplots(len(pairs), 1, figsize=(7.0, 2.0 * len(pairs) + 0.4), sharex=True, squeeze=False, layout="constrained")
+    for axis, (i, j) in zip(axes[:, 0], pairs):
+        axis.plot(data["time"], data["step_full"][:, i, j], "-", color=COLOURS["full"], label=f"full (order {result.full_order})")
+        axis.plot(data["time"], data["step_reduced"][:, i, j], "--", color=COLOURS["reduced"], label=f"reduced (order {result.order})")
+        axis.set_ylabel("step response")
+        axis.set_title(_pair_label(result.full, i, j) + " (unit step)", fontsize=8)
+        axis.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("time [s]")
     return figure

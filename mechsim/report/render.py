@@ -136,6 +136,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         parameters=parameter_rows(case),
         modal=modal,
         simulation=case_result.results.get("simulate"),
+        reductions=case_result.results.get("reduce"),
         torque_speed=case_result.results.get("torque_speed"),
         figures=figures,
         wall_times=case_result.wall_times,
@@ -157,4 +158,13 @@ def build_figures(case_result) -> dict[str, str]:
     curves = case_result.results.get("torque_speed")
     if curves is not None:
         out["torque_speed"] = fig.to_svg(fig.torque_speed_curves(curves))
+    reductions = case_result.results.get("reduce")
+    if reductions is not None:
+        for index, result in enumerate(reductions.results):
+            if result.hankel_singular_values is not None and len(result.hankel_singular_values):
+                out[f"reduce{index}_hsv"] = fig.to_svg(fig.hankel_values(result))
+            if result.responses is not None:
+                out[f"reduce{index}_bode"] = fig.to_svg(fig.bode_comparison(result))
+                if "time" in result.responses:
+                    out[f"reduce{index}_step"] = fig.to_svg(fig.step_comparison(result))
     return out

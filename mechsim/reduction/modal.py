@@ -1,0 +1,166 @@
+r"""Eigenmode truncation with static correction (SICOMAT III.C, method 1).
+
+Second-order models (lumped drive trains): keep the lowest undamped modes (or those up to
+``fmax``) in modal coordinates, ``eta'' + Phi_r^T D Phi_r eta' + Omega_r^2 eta = Phi_r^T B u``,
+and add the static response of the truncated flexible modes as a feed-through,
+
+    D_r = D + Cq Phi_t Omega_t^-2 Phi_t^T B,
+
+so the static gain of the flexible part is matched exactly ("cancel the m fastest modes with
+matching static gain"). Rigid-body modes are always kept.
+
+First-order models (state space from a file): eigenvalues of A, slowest kept (conjugate pairs
+together), the fast ones residualised: ``D_r = D + C_t (-Lambda_t)^-1 B_t``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import AnalysisError
+from ..models.linear import SecondOrderModel, StateSpaceModel
+from .balanced import split_marginal
+from .base import ReductionResult, error_norms
+
+
+def _choose(frequencies: np.ndarray, rigid: np.ndarray, order: int | None, fmax: float | None) -> np.ndarray:
+    if (order is None) == (fmax is None):
+        raise AnalysisError("modal truncation: give exactly one of order (number of modes) or fmax")
+    if order is not None:
+        if order < int(rigid.sum()):
+            raise AnalysisError(f"keep at least the {int(rigid.sum())} rigid-body mode(s)")
+        keep = np.zeros(len(frequencies), dtype=bool)
+        keep[np.argsort(frequencies, kind="stable")[:order]] = True
+    else:
+        keep = frequencies <= fmax
+    return keep | rigid
+
+
+def modal_truncation_second_order(model: SecondOrderModel, *, order: int | None = None, fmax: float | None = None,
+                                  rigid_body_modes: int | None = None) -> ReductionResult:
+    from ..analysis.modal import modal_analysis
+
+    start = time.perf_counter()
+    n = model.n_dof
+    modal = modal_analysis(model, modes=n, damped=False, rigid_body_modes=rigid_body_modes)
+    phi = np.column_stack([m.shape for m in modal.modes])
+    freq = modal.frequencies_hz
+    rigid = np.array([m.rigid_body for m in modal.modes])
+    keep = _choose(freq, rigid, order, fmax)
+    if keep.all():
+        raise AnalysisError("modal truncation would keep every mode; ask for fewer modes or a lower fmax")
+    omega2 = (2 * np.pi * freq) ** 2
+    damping = model.damping.toarray() if hasattr(model.damping, "toarray") else model.damping
+    kept = phi[:, keep]
+    cut = phi[:, ~keep]
+    names = tuple(f"mode{i + 1}" for i in np.nonzero(keep)[0])
+    reduced_so = SecondOrderModel(
+        mass=np.eye(kept.shape[1]),
+        damping=kept.T @ damping @ kept,
+        stiffness=np.diag(omega2[keep]),
+        input_matrix=kept.T @ model.input_matrix,
+        output_position=model.output_position @ kept,
+        output_velocity=model.output_velocity @ kept,
+        output_acceleration=model.output_acceleration @ kept,
+        dof_names=names,
+        dof_kinds=("linear",) * kept.shape[1],
+        input_names=model.input_names,
+        output_names=model.output_names,
+        input_units=model.input_units,
+        output_units=model.output_units,
+    )
+    reduced = reduced_so.to_state_space()
+    # static correction: what the truncated (flexible) modes deflect statically
+    correction = model.output_position @ cut @ np.diag(1.0 / omega2[~keep]) @ cut.T @ model.input_matrix
+    reduced = StateSpaceModel(reduced.a, reduced.b, reduced.c, reduced.d + correction, reduced.state_names,
+                              reduced.input_names, reduced.output_names)
+    full = model.to_state_space()
+    full_stable, full_marginal = split_marginal(full)
+    red_stable, red_marginal = split_marginal(reduced)
+    errors = error_norms(full_stable, red_stable)
+    kept_modes = tuple({"mode": int(i + 1), "frequency_hz": float(freq[i]), "rigid_body": bool(rigid[i])}
+                       for i in np.nonzero(keep)[0])
+    notes = [f"kept {int(keep.sum())} of {n} modes (rigid-body modes always kept); static gain of the "
+             f"{int((~keep).sum())} truncated mode(s) added as feed-through"]
+    if np.max(np.abs(phi.T @ damping @ phi - np.diag(np.diag(phi.T @ damping @ phi))), initial=0) > 1e-9 * max(np.max(np.abs(damping)), 1e-300):
+        notes.append("damping is not proportional: the coupling of kept and truncated modes through D is dropped")
+    return ReductionResult(
+        method="modal", full=full, reduced=reduced, full_order=full.order, order=reduced.order,
+        hinf_error=errors["hinf_error"], hinf_error_relative=errors["hinf_error_relative"],
+        hinf_error_frequency_hz=errors["hinf_error_frequency_hz"], dc_gain_error=errors["dc_gain_error"],
+        kept_marginal_states=0 if full_marginal is None else full_marginal.order, kept_modes=kept_modes,
+        notes=tuple(notes), wall_time_s=time.perf_counter() - start, norm_method=errors["norm_method"],
+    )
+
+
+def modal_truncation_state_space(model: StateSpaceModel, *, order: int | None = None, fmax: float | None = None) -> ReductionResult:
+    """First-order modal truncation; ``order`` counts states (a complex pair is two)."""
+    import scipy.linalg
+
+    start = time.perf_counter()
+    full = model.explicit()
+    values, vectors = scipy.linalg.eig(full.a)
+    if np.linalg.cond(vectors) > 1e10:
+        raise AnalysisError("the state matrix is close to defective; eigenmode truncation is ill-conditioned (use balanced)")
+    inverse = np.linalg.inv(vectors)
+    bt, ct = inverse @ full.b, full.c @ vectors
+    magnitude = np.abs(values)
+    scale = max(float(magnitude.max()), 1e-300)
+    marginal = values.real >= -1e-9 * scale
+    order_index = np.lexsort((values.imag, magnitude))
+    keep = np.zeros(len(values), dtype=bool)
+    if fmax is not None:
+        keep = magnitude / (2 * math.pi) <= fmax
+    elif order is not None:
+        count = 0
+        for i in order_index:
+            if count >= order:
+                break
+            keep[i] = True
+            count += 1
+        # a complex pair is kept or dropped whole
+        for i in np.nonzero(keep & (values.imag != 0))[0]:
+            partner = np.argmin(np.abs(values - values[i].conj()))
+            keep[partner] = True
+    else:
+        raise AnalysisError("modal truncation: give exactly one of order or fmax")
+    keep |= marginal
+    if keep.all():
+        raise AnalysisError("modal truncation would keep every state")
+    cut = ~keep
+    # residualise the fast modes: their static contribution becomes a feed-through
+    d_r = full.d + np.real(ct[:, cut] @ np.diag(-1.0 / values[cut]) @ bt[cut])
+    # real block form of the kept modes (conjugate pairs adjacent, positive imaginary part first)
+    kept = list(np.nonzero(keep & (values.imag >= 0))[0])
+    kept.sort(key=lambda i: abs(values[i]))
+    order_kept, blocks = [], []
+    for i in kept:  # each complex pole with its conjugate right after it
+        order_kept.append(i)
+        if values[i].imag > 0:
+            order_kept.append(int(np.argmin(np.abs(values - values[i].conj()))))
+            blocks.append(np.array([[0.5, -0.5j], [0.5, 0.5j]]))  # xi = (z1 -+ j z2) / 2: x = 2 Re(v xi)
+        else:
+            blocks.append(np.array([[1.0 + 0j]]))
+    t = scipy.linalg.block_diag(*blocks)
+    lam = np.diag(values[order_kept])
+    a_r = np.real(np.linalg.solve(t, lam @ t))
+    b_r = np.real(np.linalg.solve(t, bt[order_kept]))
+    c_r = np.real(ct[:, order_kept] @ t)
+    reduced = StateSpaceModel(a_r, b_r, c_r, d_r, tuple(f"mode{i + 1}" for i in range(a_r.shape[0])),
+                              full.input_names, full.output_names)
+    full_stable, full_marginal = split_marginal(full)
+    red_stable, _ = split_marginal(reduced)
+    errors = error_norms(full_stable, red_stable)
+    kept_modes = tuple({"pole": [float(v.real), float(v.imag)], "frequency_hz": float(abs(v) / (2 * math.pi))}
+                       for v in values[keep] if v.imag >= 0)
+    return ReductionResult(
+        method="modal", full=full, reduced=reduced, full_order=full.order, order=reduced.order,
+        hinf_error=errors["hinf_error"], hinf_error_relative=errors["hinf_error_relative"],
+        hinf_error_frequency_hz=errors["hinf_error_frequency_hz"], dc_gain_error=errors["dc_gain_error"],
+        kept_marginal_states=0 if full_marginal is None else full_marginal.order, kept_modes=kept_modes,
+        notes=(f"kept {int(keep.sum())} of {len(values)} states; the fast modes residualised into the feed-through",),
+        wall_time_s=time.perf_counter() - start, norm_method=errors["norm_method"],
+    )
