@@ -53,6 +53,8 @@ control:
   speed: {measured: sensor_velocity, structure: PI, kp: 138, ti: 0.0079 s}
 analyses:
   modal: {}
+  frequency: {}
+  tune: {method: frequency, c_speed: 4, c_position: 16, phase_margin_speed: 45 deg, phase_margin_position: 60 deg, gain_margin_db: 6}
   simulate:
     name: trapezoid
     duration: 1.0 s

@@ -106,6 +106,47 @@ def _reduce(case: Case, system: Any, specs) -> Any:
     return ReductionSet(tuple(reduce_system(system, case.model, spec) for spec in specs))
 
 
+def control_setup(case: Case, system: Any):
+    """Plant and controller of a case (without simulation signals), for loop analyses."""
+    from .errors import CaseError
+
+    if case.spec.control is None or case.spec.actuator is None:
+        raise CaseError([case.problem("analyses", "frequency analysis and tuning need actuator and control sections")])
+    from .models.controller import build_controller
+    from .models.motor import actuator_model
+    from .models.plant import build_plant
+
+    unit = system.linear.input_units[system.linear.input_names.index(case.spec.actuator.input)]
+    plant = build_plant(system, actuator_model(case.spec.actuator, force_unit=unit), case.spec.actuator.input)
+    return plant, build_controller(case.spec.control, plant)
+
+
+def _frequency(case: Case, system: Any, spec) -> Any:
+    from .analysis.frequency import frequency_analysis
+
+    plant, controller = control_setup(case, system)
+    return frequency_analysis(plant, controller, loops=spec.loops)
+
+
+def tune_options(spec):
+    import math
+
+    from .analysis.tune import TuneOptions
+
+    return TuneOptions(spec.method, spec.c_speed, spec.c_position, math.degrees(spec.phase_margin_speed),
+                       math.degrees(spec.phase_margin_position), spec.gain_margin_db, spec.speed_overshoot,
+                       tuple(spec.integral_overshoot), spec.position_overshoot)
+
+
+def _tune(case: Case, system: Any, spec) -> Any:
+    from .analysis.modal import modal_analysis
+    from .analysis.tune import tune
+
+    plant, controller = control_setup(case, system)
+    modal = modal_analysis(system.linear, rigid_body_modes=getattr(system, "rigid_body_modes", None), damped=False)
+    return tune(plant, controller, modal, tune_options(spec))
+
+
 def _torque_speed(case: Case, system: Any, spec) -> Any:
     from .models.motor import torque_speed
 
@@ -116,6 +157,8 @@ def _torque_speed(case: Case, system: Any, spec) -> Any:
 ANALYSES: dict[str, Callable[[Case, Any, Any], Any]] = {
     "modal": _modal,
     "reduce": _reduce,
+    "frequency": _frequency,
+    "tune": _tune,
     "simulate": _simulate,
     "torque_speed": _torque_speed,
 }

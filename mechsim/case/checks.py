@@ -131,6 +131,15 @@ def _check_drive(spec: CaseSpec, ctx: Context) -> None:
 
 def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
     analyses = spec.analyses
+    for key in ("frequency", "tune"):
+        if getattr(analyses, key) is not None and (spec.control is None or spec.actuator is None):
+            ctx.error(f"analyses.{key}", "needs actuator and control sections (the loops to analyse)")
+    if analyses.frequency is not None and spec.control is not None and spec.control.position is None and "position" in analyses.frequency.loops:
+        ctx.error("analyses.frequency.loops", "the case has no position loop; list only speed")
+    if analyses.tune is not None and spec.control is not None:
+        low, high = analyses.tune.integral_overshoot
+        if not 0 < low < high:
+            ctx.error("analyses.tune.integral_overshoot", f"give an increasing window of overshoots, got [{low:g}, {high:g}]")
     if analyses.torque_speed is not None and (spec.actuator is None or spec.actuator.type == "force_source"):
         ctx.error("analyses.torque_speed", "a torque-speed characteristic needs a motor actuator (dc_motor, bldc or synchronous)")
     runs = analyses.simulate

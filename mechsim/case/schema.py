@@ -7,6 +7,7 @@ keeps the two identical.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -557,11 +558,35 @@ class ReduceSpec:
 
 
 @dataclass(frozen=True, kw_only=True)
+class FrequencySpec:
+    """Open- and closed-loop frequency responses, margins and steps of the cascade loops."""
+
+    loops: tuple[Literal["speed", "position"], ...] = spec("Loops to analyse (speed loop with the position loop open).", default=("speed", "position"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class TuneSpec:
+    """Controller tuning by SICOMAT's frequency approach or the CNC makers' time approach."""
+
+    method: Literal["frequency", "time"] = spec("Frequency approach (margins at bandwidths from the first flexible mode) or time approach (step overshoots).", default="frequency")
+    c_speed: float = spec("Speed bandwidth = 2 pi f_mech / c_speed.", default=4.0, minimum=0.0, exclusive=True)
+    c_position: float = spec("Position bandwidth = 2 pi f_mech / c_position.", default=16.0, minimum=0.0, exclusive=True)
+    phase_margin_speed: float = spec("Speed-loop phase margin at its bandwidth [rad; write e.g. '45 deg'].", dimension="angle", default=math.radians(45.0), minimum=0.0, exclusive=True, default_doc="45 deg")
+    phase_margin_position: float = spec("Least acceptable position-loop phase margin [rad].", dimension="angle", default=math.radians(60.0), minimum=0.0, default_doc="60 deg")
+    gain_margin_db: float = spec("Least acceptable gain margin of both loops [dB].", default=6.0, minimum=0.0)
+    speed_overshoot: float = spec("Time approach: speed step overshoot for kp (fraction, '10 %').", dimension="dimensionless", default=0.10, minimum=0.0, exclusive=True)
+    integral_overshoot: tuple[float, float] = spec("Time approach: overshoot window for ti (fractions).", dimension="dimensionless", default=(0.20, 0.40))
+    position_overshoot: float = spec("Time approach: position step overshoot for the position gain (fraction).", dimension="dimensionless", default=0.02, minimum=0.0, exclusive=True)
+
+
+@dataclass(frozen=True, kw_only=True)
 class AnalysesSpec:
     """What `mechsim run` does with the case."""
 
     modal: ModalSpec | None = spec("Modal analysis.", default=None)
     reduce: tuple[ReduceSpec, ...] | None = spec("Model reductions, each reported with its error.", default=None)
+    frequency: FrequencySpec | None = spec("Frequency analysis of the control loops.", default=None)
+    tune: TuneSpec | None = spec("Controller tuning.", default=None)
     simulate: SimulateSpec | tuple[SimulateSpec, ...] | None = spec("Time-domain simulation run(s).", default=None)
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
 

@@ -25,10 +25,12 @@ from .errors import run_guarded  # noqa: E402
 
 COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
+    "frequency": "mechsim.cli.frequency:frequency",
     "modal": "mechsim.cli.modal:modal",
     "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
     "simulate": "mechsim.cli.simulate:simulate",
+    "tune": "mechsim.cli.tune:tune",
     "schema": "mechsim.cli.schema:schema",
 }
 
@@ -40,6 +42,7 @@ Examples:
   mechsim reduce cases/sicomat_5m4s.yaml --method balanced --order 6
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
+  mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
 
 Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis failed.
 """

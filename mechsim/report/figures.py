@@ -212,3 +212,92 @@ def step_comparison(result):
         axis.legend(fontsize=7)
     axes[-1, 0].set_xlabel("time [s]")
     return figure
+
+
+def loop_bode(loops: dict, title: str = ""):
+    """Open-loop Bode diagrams of the cascade loops with crossover and phase-crossover marked.
+
+    ``loops``: label -> LoopAnalysis (several labels overlay, e.g. initial and tuned)."""
+    plt = _pyplot()
+    names = sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
+    figure, axes = plt.subplots(2 * len(names), 1, figsize=(7.0, 2.3 * 2 * len(names)), squeeze=False, layout="constrained")
+    for row, name in enumerate(names):
+        mag, phase = axes[2 * row, 0], axes[2 * row + 1, 0]
+        for (label, analysis), colour, style in zip(loops.items(), MODE_COLOURS, RUN_STYLES):
+            if analysis.name != name:
+                continue
+            hz = analysis.omega / (2 * np.pi)
+            values = analysis.open_loop
+            mag.semilogx(hz, 20 * np.log10(np.abs(values)), style, color=colour, label=label)
+            phase.semilogx(hz, np.degrees(np.unwrap(np.angle(values))), style, color=colour)
+            m = analysis.margins
+            if m.crossover_rad_s:
+                for axis in (mag, phase):
+                    axis.axvline(m.crossover_rad_s / (2 * np.pi), color=colour, linewidth=0.7, linestyle=":")
+                mag.annotate(f"PM {m.phase_margin_deg:.1f} deg", (m.crossover_rad_s / (2 * np.pi), 0), fontsize=7, color=colour,
+                             xytext=(4, 4), textcoords="offset points")
+            if m.phase_crossover_rad_s and m.gain_margin_db is not None:
+                mag.annotate(f"GM {m.gain_margin_db:.1f} dB", (m.phase_crossover_rad_s / (2 * np.pi), -m.gain_margin_db), fontsize=7,
+                             color=colour, xytext=(4, -10), textcoords="offset points")
+                mag.plot([m.phase_crossover_rad_s / (2 * np.pi)] * 2, [0, -m.gain_margin_db], color=colour, linewidth=1.2)
+        mag.axhline(0, color="black", linewidth=0.6)
+        phase.axhline(-180, color="black", linewidth=0.6)
+        mag.set_ylabel("open-loop gain [dB]")
+        phase.set_ylabel("phase [deg]")
+        mag.set_title(f"{name} loop (broken at the {'speed controller output' if name == 'speed' else 'speed set-point'})", fontsize=8)
+        mag.legend(fontsize=7)
+        phase.set_xlabel("frequency [Hz]")
+    if title:
+        figure.suptitle(title, fontsize=9)
+    return figure
+
+
+def nichols(loops: dict):
+    """Nichols charts (open-loop gain vs phase) with closed-loop M contours, as SICOMAT shows them."""
+    plt = _pyplot()
+    names = sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
+    figure, axes = plt.subplots(1, len(names), figsize=(3.6 * len(names), 3.6), squeeze=False, layout="constrained")
+    phase_grid = np.linspace(-360, 0, 361)
+    gain_grid = np.linspace(-40, 40, 321)
+    pp, gg = np.meshgrid(np.radians(phase_grid), gain_grid)
+    loop_gain = 10 ** (gg / 20) * np.exp(1j * pp)
+    closed = 20 * np.log10(np.abs(loop_gain / (1 + loop_gain)))
+    levels = [-12, -6, -3, -1, 0.5, 1, 2.3, 3, 6, 12]
+    for axis, name in zip(axes[0], names):
+        contours = axis.contour(phase_grid, gain_grid, closed, levels=levels, colors="#9e9e9e", linewidths=0.5)
+        axis.clabel(contours, fmt="%g dB", fontsize=6)
+        for (label, analysis), colour, style in zip(loops.items(), MODE_COLOURS, RUN_STYLES):
+            if analysis.name != name:
+                continue
+            values = analysis.open_loop
+            phase = np.degrees(np.unwrap(np.angle(values)))
+            phase = phase - 360 * np.round((phase[len(phase) // 2] + 180) / 360)  # centre on the -180 deg axis
+            axis.plot(phase, 20 * np.log10(np.abs(values)), style, color=colour, linewidth=1.1, label=label)
+        axis.plot([-180], [0], "x", color=COLOURS["limit"])
+        axis.set_xlim(-360, 0)
+        axis.set_ylim(-40, 40)
+        axis.set_xlabel("open-loop phase [deg]")
+        axis.set_ylabel("open-loop gain [dB]")
+        axis.set_title(f"{name} loop, Nichols chart", fontsize=8)
+        axis.legend(fontsize=6, loc="lower left")
+    return figure
+
+
+def loop_steps(loops: dict):
+    plt = _pyplot()
+    names = sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
+    figure, axes = plt.subplots(len(names), 1, figsize=(7.0, 2.4 * len(names)), squeeze=False, layout="constrained")
+    for axis, name in zip(axes[:, 0], names):
+        for (label, analysis), colour, style in zip(loops.items(), MODE_COLOURS, RUN_STYLES):
+            if analysis.name != name:
+                continue
+            info = analysis.step
+            text = "unstable" if info.get("unstable") else (f"overshoot {info['overshoot_percent']:.1f} %, rise {info['rise_time_s'] * 1e3:.3g} ms"
+                                                           if info.get("rise_time_s") else "")
+            axis.plot(analysis.step_time, analysis.step_response, style, color=colour, label=f"{label}: {text}")
+        axis.axhline(1.0, color="black", linewidth=0.5)
+        axis.set_ylabel(f"{name} [per unit step]")
+        axis.set_title(f"closed {name} loop, unit step of its set-point", fontsize=8)
+        axis.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("time [s]")
+    return figure

@@ -137,6 +137,8 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         modal=modal,
         simulation=case_result.results.get("simulate"),
         reductions=case_result.results.get("reduce"),
+        frequency=case_result.results.get("frequency"),
+        tuning=case_result.results.get("tune"),
         torque_speed=case_result.results.get("torque_speed"),
         figures=figures,
         wall_times=case_result.wall_times,
@@ -158,6 +160,22 @@ def build_figures(case_result) -> dict[str, str]:
     curves = case_result.results.get("torque_speed")
     if curves is not None:
         out["torque_speed"] = fig.to_svg(fig.torque_speed_curves(curves))
+    frequency = case_result.results.get("frequency")
+    if frequency is not None:
+        loops = {f"{name} loop": analysis for name, analysis in frequency.loops.items()}
+        out["frequency_bode"] = fig.to_svg(fig.loop_bode(loops))
+        out["frequency_nichols"] = fig.to_svg(fig.nichols(loops))
+        out["frequency_steps"] = fig.to_svg(fig.loop_steps(loops))
+    tuning = case_result.results.get("tune")
+    if tuning is not None:
+        loops = {}
+        for label, part in (("initial", tuning.initial), ("tuned", tuning.optimised)):
+            if part is not None:
+                for name, analysis in part.loops.items():
+                    loops[f"{label} {name}"] = analysis
+        out["tune_bode"] = fig.to_svg(fig.loop_bode(loops))
+        out["tune_nichols"] = fig.to_svg(fig.nichols(loops))
+        out["tune_steps"] = fig.to_svg(fig.loop_steps(loops))
     reductions = case_result.results.get("reduce")
     if reductions is not None:
         for index, result in enumerate(reductions.results):
