@@ -42,3 +42,18 @@ analyses:
     initial:
       position: {load: 7.45e-6}      # qm[0]
       velocity: {load: 6.85e-3}      # (qm[1] - qm[0]) / 1 ms
+measurement:
+  file: data/DATA_EMPS.mat
+  time: t
+  signals:
+    position: {source: qm, unit: m}
+    velocity: {source: qm, unit: m, derive: velocity, filter: {order: 4, cutoff: 100 Hz}}
+    acceleration: {source: qm, unit: m, derive: acceleration, filter: {order: 4, cutoff: 100 Hz}}
+    force: {source: vir, scale: 35.15065188248547, unit: N}   # gtau [N/V] * vir [V]: drive force
+# The EMPS paper's Simulink reference on the estimation record (relative errors, eq. 11): mechsim
+# must do as well or better with the same model, so the paper's numbers are the limits.
+acceptance:
+  position: {max_relative_error: 0.0138 %, tube: {time: 1 ms, value: 0.02 mm, max_outside: 0.01}}
+  velocity: {max_relative_error: 0.229 %}
+  acceleration: {max_relative_error: 8.60 %}
+  force: {max_relative_error: 5.85 %}

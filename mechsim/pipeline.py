@@ -27,7 +27,7 @@ class CaseResult:
     wall_times: dict[str, float] = field(default_factory=dict)
 
 
-def _modal(case: Case, system: Any, spec) -> Any:
+def _modal(case: Case, system: Any, spec, earlier: dict) -> Any:
     from .analysis.modal import modal_analysis, modal_analysis_state_space
     from .models.linear import StateSpaceModel
 
@@ -79,7 +79,7 @@ def simulation_setup(case: Case, system: Any, run, index: int = 0):
     return plant, controller, reference, disturbances, x0
 
 
-def _simulate(case: Case, system: Any, spec, progress=None) -> Any:
+def _simulate(case: Case, system: Any, spec, earlier: dict, progress=None) -> Any:
     from .analysis.simulate import SimulationSet, SolverOptions, simulate
     from .models.trajectory import end_time
 
@@ -99,7 +99,7 @@ def _simulate(case: Case, system: Any, spec, progress=None) -> Any:
     return SimulationSet(results)
 
 
-def _reduce(case: Case, system: Any, specs) -> Any:
+def _reduce(case: Case, system: Any, specs, earlier: dict) -> Any:
     from .reduction import reduce_system
     from .reduction.base import ReductionSet
 
@@ -121,7 +121,7 @@ def control_setup(case: Case, system: Any):
     return plant, build_controller(case.spec.control, plant)
 
 
-def _frequency(case: Case, system: Any, spec) -> Any:
+def _frequency(case: Case, system: Any, spec, earlier: dict) -> Any:
     from .analysis.frequency import frequency_analysis
 
     plant, controller = control_setup(case, system)
@@ -138,7 +138,7 @@ def tune_options(spec):
                        tuple(spec.integral_overshoot), spec.position_overshoot)
 
 
-def _tune(case: Case, system: Any, spec) -> Any:
+def _tune(case: Case, system: Any, spec, earlier: dict) -> Any:
     from .analysis.modal import modal_analysis
     from .analysis.tune import tune
 
@@ -147,21 +147,103 @@ def _tune(case: Case, system: Any, spec) -> Any:
     return tune(plant, controller, modal, tune_options(spec))
 
 
-def _torque_speed(case: Case, system: Any, spec) -> Any:
+def _torque_speed(case: Case, system: Any, spec, earlier: dict) -> Any:
     from .models.motor import torque_speed
 
     return torque_speed(case.spec.actuator, spec.voltages, spec.max_torque, spec.points)
 
 
-# analysis key in the case -> runner(case, system, spec) -> result; run in this order
-ANALYSES: dict[str, Callable[[Case, Any, Any], Any]] = {
+def measurement_sources(spec) -> list:
+    """The case's measured signals as importer sources."""
+    from .io.measurements import Source
+
+    return [Source(name, m.source, m.unit, m.scale, m.offset) for name, m in spec.signals.items()]
+
+
+def read_case_measurement(case: Case):
+    """Read the measurement a case names (the importer checks plausibility and raises DataError)."""
+    from .io.measurements import Pdo, PdoEntry, read_measurement
+
+    spec = case.spec.measurement
+    pdos = tuple(Pdo(p.cob_id, tuple(PdoEntry(e.name, e.bits, e.signed, e.scale, e.object, e.subindex) for e in p.entries), p.name)
+                 for p in spec.pdo)
+    return read_measurement(case.resolve(spec.file), measurement_sources(spec), database=case.resolve(spec.dbc) if spec.dbc else None,
+                            pdos=pdos, time=spec.time, separator=spec.separator, decimal=spec.decimal,
+                            allow_gaps=spec.allow_gaps, time_base=spec.base_signal, merge=spec.merge)
+
+
+def acceptance_limits(case: Case) -> dict:
+    from .analysis.compare import Limits, Tube
+
+    out = {}
+    for name, a in case.spec.acceptance.items():
+        tube = Tube(a.tube.time, a.tube.value, a.tube.relative_value, a.tube.max_outside) if a.tube is not None else None
+        out[name] = Limits(a.max_relative_error, a.max_rmse, a.max_nrmse, a.max_abs_error, a.min_fit_percent, a.min_correlation, tube)
+    return out
+
+
+def _compare(case: Case, system: Any, spec, earlier: dict) -> Any:
+    from .analysis.compare import Preparation, compare, prepare
+    from .errors import CaseError
+    from .units import UnitError, format_dimension, unit_factor
+
+    simulation = earlier.get("simulate")
+    if simulation is None:
+        raise AnalysisError("compare needs the simulation run: run analyses.simulate too")
+    run_name = spec.run or next(iter(simulation.runs))
+    run = simulation.runs[run_name]
+    measurement = read_case_measurement(case)
+    problems, measured, simulated = [], {}, {}
+    for name, source in spec.signals.items():
+        key = f"measurement.signals.{name}"
+        if name not in run.signals:
+            problems.append(case.problem(key, f"the simulation has no signal {name!r}; signals: {', '.join(run.signals)}"))
+            continue
+        unit = run.unit(name)
+        try:
+            simulated_dimension = unit_factor(unit)[1]
+        except UnitError:
+            simulated_dimension = None
+        dimension = measurement.dimensions.get(name)
+        if dimension is not None and source.derive != "none":
+            dimension = dimension[:2] + (dimension[2] - (1 if source.derive == "velocity" else 2),) + dimension[3:]
+        if dimension is not None and simulated_dimension is not None and dimension != simulated_dimension:
+            problems.append(case.problem(key, f"measured in {format_dimension(dimension)} but simulated in {unit}; "
+                                              "set unit (and derive) to match"))
+            continue
+        how = Preparation(source.filter.order if source.filter else None, source.filter.cutoff if source.filter else None, source.derive)
+        measured[name] = (prepare(measurement.time, measurement.signals[name], how), unit)
+        simulated[name] = (run[name], unit)
+    if problems:
+        raise CaseError(problems)
+    trigger = (spec.trigger.signal, spec.trigger.level, spec.trigger.edge, spec.trigger.at) if spec.trigger else None
+    result = compare(measurement.time, measured, run.time, simulated, run=run_name, file=spec.file, time_offset=spec.time_offset,
+                     align=spec.align, align_signal=spec.align_signal, max_shift=spec.max_shift, trigger=trigger,
+                     window=spec.window, grid=spec.grid, acceptance=acceptance_limits(case))
+    if measurement.notes:
+        import dataclasses
+
+        result = dataclasses.replace(result, notes=measurement.notes + result.notes)
+    return result
+
+
+# analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
+ANALYSES: dict[str, Callable[..., Any]] = {
     "modal": _modal,
     "reduce": _reduce,
     "frequency": _frequency,
     "tune": _tune,
     "simulate": _simulate,
     "torque_speed": _torque_speed,
+    "compare": _compare,
 }
+
+
+def analysis_spec(case: Case, name: str) -> Any:
+    """The case's settings of one analysis (None: not declared). A measurement declares compare."""
+    if name == "compare":
+        return case.spec.measurement
+    return getattr(case.analyses, name, None)
 
 
 def build(case: Case) -> Any:
@@ -179,9 +261,9 @@ def build(case: Case) -> Any:
     return build_system(case.model)
 
 
-def run_analysis(name: str, case: Case, system: Any, spec: Any, **options) -> Any:
+def run_analysis(name: str, case: Case, system: Any, spec: Any, earlier: dict | None = None, **options) -> Any:
     try:
-        return ANALYSES[name](case, system, spec, **options)
+        return ANALYSES[name](case, system, spec, earlier if earlier is not None else {}, **options)
     except MechsimError:
         raise
     except (ArithmeticError, ValueError, RuntimeError) as exc:  # numerical failures inside libraries
@@ -194,13 +276,13 @@ def run_case(case: Case, *, only: tuple[str, ...] | None = None, progress: Calla
     results: dict[str, Any] = {}
     wall: dict[str, float] = {}
     for name in ANALYSES:
-        spec = getattr(case.analyses, name, None)
+        spec = analysis_spec(case, name)
         if spec is None or (only is not None and name not in only):
             continue
         if progress:
             progress(name)
         start = time.perf_counter()
-        results[name] = run_analysis(name, case, system, spec)
+        results[name] = run_analysis(name, case, system, spec, results)
         wall[name] = time.perf_counter() - start
     return CaseResult(case=case, system=system, results=results, wall_times=wall)
 
@@ -221,19 +303,27 @@ def summary(case_result: CaseResult) -> dict:
     }
     for name, result in case_result.results.items():
         document["analyses"][name] = result.to_dict()
+    comparison = case_result.results.get("compare")
+    if comparison is not None:
+        document["status"] = "passed" if comparison.passed else "failed"
+        document["comparison"] = {name: s.to_dict() for name, s in comparison.signals.items()}
+        document["failures"] = [c.message for c in comparison.failures()]
     return document
 
 
-def write_outputs(case_result: CaseResult, output_dir) -> dict[str, Any]:
-    """Write summary.json, result tables and report.html into ``output_dir``, all or nothing."""
+def write_outputs(case_result: CaseResult, output_dir, *, pdf: bool = False) -> dict[str, Any]:
+    """Write summary.json, result tables, report.html (and report.pdf) into ``output_dir``, all
+    or nothing: the folder is staged beside the target and renamed into place."""
     from pathlib import Path
 
     from .io.results import dumps, staged_directory
-    from .report.render import build_figures, render_html
+    from .report.render import build_figures, render_html, render_pdf
 
     document = summary(case_result)
     figures = build_figures(case_result)
     html = render_html(case_result, figures)
+    document["report"] = {"html": "report.html", "pdf": "report.pdf" if pdf else None}
+    pdf_bytes = render_pdf(html) if pdf else None
     with staged_directory(Path(output_dir)) as staging:
         (staging / "summary.json").write_text(dumps(document), encoding="utf-8")
         for name, result in case_result.results.items():
@@ -241,4 +331,6 @@ def write_outputs(case_result: CaseResult, output_dir) -> dict[str, Any]:
             for table_name, table in tables.items():
                 table.to_csv(staging / f"{table_name}.csv", float_format="%.10g", lineterminator="\n")
         (staging / "report.html").write_text(html, encoding="utf-8")
+        if pdf_bytes is not None:
+            (staging / "report.pdf").write_bytes(pdf_bytes)
     return document

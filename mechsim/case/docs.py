@@ -101,7 +101,7 @@ def _section(cls: type, path: str, out: list[str], seen: set[tuple[type, str]]) 
     if any(f.name == "type" and get_origin(tp) is Literal for f, tp in schema_fields(cls)):
         title += f" with `type: {type_tag(cls)}`"
     out.append(f"### {title}\n")
-    doc = (cls.__doc__ or "").strip().split("\n\n")[0].replace("\n", " ")
+    doc = " ".join((cls.__doc__ or "").strip().split("\n\n")[0].split())
     out.append(doc + "\n")
     groups = getattr(cls, "__exactly_one__", ())
     for group in groups:
@@ -114,7 +114,7 @@ def _section(cls: type, path: str, out: list[str], seen: set[tuple[type, str]]) 
     children = []
     for f, tp in schema_fields(cls):
         key = yaml_key(f)
-        out.append(f"| `{key}` | {_type(tp)} | {_unit(f)} | {_default(f)} | {f.metadata['doc']} |")
+        out.append(f"| `{key}` | {_type(tp)} | {_unit(f)} | {_default(f)} | {f.metadata['doc'].replace('|', '&#124;')} |")
         for child in _schema_classes(tp):
             children.append((child, f"{path}.{key}{_suffix(tp)}" if path else f"{key}{_suffix(tp)}"))
     renamed = getattr(cls, "__renamed__", {})

@@ -591,6 +591,122 @@ class AnalysesSpec:
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
 
 
+# --------------------------------------------------------------------------- measurement
+@dataclass(frozen=True, kw_only=True)
+class FilterSpec:
+    """Zero-phase Butterworth low-pass (forward and backward, as the EMPS paper filters qm)."""
+
+    order: int = spec("Filter order (the zero-phase filter has twice this).", default=4, minimum=1, maximum=12)
+    cutoff: float = spec("Cut-off frequency [Hz].", dimension="frequency", minimum=0.0, exclusive=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MeasuredSignalSpec:
+    """Where a compared signal is in the measurement file and how it becomes SI:
+    ``(raw * scale + offset) [unit]``, then optionally filtered and differentiated."""
+
+    __example__ = "{source: EMPS_FEEDBACK.position, unit: mm}"
+
+    source: str = spec("Column or variable (CSV, .mat, .npz), 'MESSAGE.signal' (CAN with a database), "
+                       "'PDO.entry' (CAN with a PDO mapping) or channel name (MDF4).")
+    unit: str | None = spec("Unit of the raw values after scale and offset (e.g. mm, V, rpm).", default=None,
+                            default_doc="from the file (CSV header, MDF channel) or the simulated signal's SI unit")
+    scale: float = spec("Factor applied to the raw values.", default=1.0)
+    offset: float = spec("Added after scaling.", default=0.0)
+    filter: FilterSpec | None = spec("Zero-phase low-pass filter applied before differentiation.", default=None)
+    derive: Literal["none", "velocity", "acceleration"] = spec(
+        "Differentiate the source once (velocity) or twice (acceleration) by central differences.", default="none")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PdoEntrySpec:
+    """One mapped object of a CANopen PDO, in mapping order (packed little-endian, CiA 301)."""
+
+    name: str = spec("Entry name, used as 'PDO.entry' in signal sources.")
+    bits: int = spec("Mapped length in bits.", minimum=1, maximum=64)
+    signed: bool = spec("Two's complement integer.", default=False)
+    scale: float = spec("Physical value per count.", default=1.0)
+    object: int | None = spec("Object dictionary index, e.g. 0x6064 (documentation and tables).", default=None, minimum=0, maximum=0xFFFF)
+    subindex: int = spec("Object sub-index.", default=0, minimum=0, maximum=255)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PdoSpec:
+    """A transmit PDO of a CANopen drive, for CAN logs without a database."""
+
+    name: str = spec("PDO name, used as 'PDO.entry' in signal sources.")
+    cob_id: int = spec("COB-ID of the PDO, e.g. 0x181.", minimum=1, maximum=0x7FF)
+    entries: tuple[PdoEntrySpec, ...] = spec("Mapped objects in order.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TriggerSpec:
+    """Align by a trigger: the first crossing of ``level`` by a measured signal is put at ``at``."""
+
+    signal: str = spec("Measured signal (a key of measurement.signals).")
+    level: float = spec("Trigger level [SI of the signal].", quantity=True)
+    edge: Literal["rising", "falling", "either"] = spec("Crossing direction.", default="rising")
+    at: float = spec("Simulation time of the trigger [s].", dimension="time", default=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MeasurementSpec:
+    """Measured data compared with a simulation run (one table of named signals in SI)."""
+
+    __example__ = "{file: data/DATA_EMPS.mat, signals: {position: {source: qm}}}"
+
+    file: str = spec("Measurement file relative to the case (.csv .txt .mat .npz, CAN logs .asc .blf .trc .log "
+                     "and python-can .csv with a database, .mf4).")
+    dbc: str | None = spec("CAN database (DBC, KCD, ARXML, SYM) for CAN logs.", default=None)
+    pdo: tuple[PdoSpec, ...] = spec("CANopen PDO mapping, for CAN logs without a database.", default=())
+    time: str | None = spec("Time column or variable [s unless its header gives a unit].", default=None, default_doc="time, t or Time")
+    separator: str | None = spec("CSV field separator.", default=None, default_doc="detected")
+    decimal: str = spec("CSV decimal mark.", default=".")
+    allow_gaps: bool = spec("Interpolate over missing values (else a gap is an error).", default=False)
+    base_signal: str | None = spec("CAN: signal whose message frames give the common time base.", default=None, default_doc="the first signal")
+    merge: Literal["previous", "linear", "nearest"] = spec(
+        "CAN: how other messages' values are put on that time base: the last value received, linear between frames, "
+        "or the nearest frame.", default="previous")
+    time_offset: float = spec("Shift of the measurement: sample at file time t (from its first row) is compared at t + time_offset [s].",
+                              dimension="time", default=0.0)
+    align: Literal["none", "xcorr"] = spec("Estimate the time offset by cross-correlation (added to time_offset).", default="none")
+    align_signal: str | None = spec("Signal used by align: xcorr.", default=None, default_doc="the first signal")
+    max_shift: float = spec("Largest offset align: xcorr may find [s].", dimension="time", default=1.0, minimum=0.0, exclusive=True)
+    trigger: TriggerSpec | None = spec("Align on a trigger crossing instead of align/time_offset.", default=None)
+    run: str | None = spec("Simulation run compared.", default=None, default_doc="the only (or first) run")
+    window: tuple[float, float] | None = spec("Compare only within [start, end] of simulation time [s].", dimension="time", default=None)
+    grid: Literal["measured", "simulated"] = spec("Common time base: the measured samples, or the simulated ones.", default="measured")
+    signals: dict[str, MeasuredSignalSpec] = spec("Simulated signal name -> where it is in the measurement.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TubeSpec:
+    """Tolerance tube around the measured signal (csv-compare / FMPy style): the band spans the
+    measured values within +-time of each instant, widened by +-value."""
+
+    __exactly_one__ = (("value", "relative_value"),)
+
+    time: float = spec("Half width in time [s].", dimension="time", minimum=0.0)
+    value: float | None = spec("Half width in value [SI of the signal].", default=None, quantity=True, minimum=0.0)
+    relative_value: float | None = spec("Half width in value as a fraction of the measured range.", dimension="dimensionless", default=None, minimum=0.0)
+    max_outside: float = spec("Largest acceptable fraction of simulated samples outside the tube.", dimension="dimensionless", default=0.0, minimum=0.0, maximum=1.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class AcceptanceSpec:
+    """Pass/fail limits of one compared signal (errors as fractions: '0.0138 %' or 1.38e-4)."""
+
+    __example__ = "{max_relative_error: 0.0138 %}"
+
+    max_relative_error: float | None = spec("‖y − y_sim‖ / ‖y‖ (EMPS paper eq. 11).", dimension="dimensionless", default=None, minimum=0.0)
+    max_rmse: float | None = spec("Root-mean-square error [SI of the signal].", default=None, quantity=True, minimum=0.0)
+    max_nrmse: float | None = spec("RMSE / measured range (max - min).", dimension="dimensionless", default=None, minimum=0.0)
+    max_abs_error: float | None = spec("Largest absolute error [SI of the signal].", default=None, quantity=True, minimum=0.0)
+    min_fit_percent: float | None = spec("Least fit 100·(1 − ‖y − y_sim‖ / ‖y − mean(y)‖) [%, a number].", default=None, maximum=100.0)
+    min_correlation: float | None = spec("Least Pearson correlation of measured and simulated.", default=None, minimum=-1.0, maximum=1.0)
+    tube: TubeSpec | None = spec("Tolerance tube.", default=None)
+
+
 # --------------------------------------------------------------------------- the case
 @dataclass(frozen=True, kw_only=True)
 class CaseSpec:
@@ -603,3 +719,5 @@ class CaseSpec:
     actuator: ActuatorSpec | None = spec("Motor or drive feeding one model input.", default=None)
     control: ControlSpec | None = spec("Controller closing the loop around the actuator.", default=None)
     analyses: AnalysesSpec = spec("Analyses run by `mechsim run`.", default_factory=AnalysesSpec)
+    measurement: MeasurementSpec | None = spec("Measured data compared with a simulation run.", default=None)
+    acceptance: dict[str, AcceptanceSpec] = spec("Compared signal name -> pass/fail limits.", default_factory=dict)

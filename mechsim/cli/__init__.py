@@ -25,6 +25,7 @@ from .errors import run_guarded  # noqa: E402
 
 COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
+    "batch": "mechsim.cli.batch:batch",
     "frequency": "mechsim.cli.frequency:frequency",
     "modal": "mechsim.cli.modal:modal",
     "reduce": "mechsim.cli.reduce:reduce",
@@ -43,6 +44,7 @@ Examples:
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
+  mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600
 
 Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis failed.
 """

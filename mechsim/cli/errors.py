@@ -18,7 +18,7 @@ def report_error(error: MechsimError) -> None:
         for problem in error.problems:
             click.echo(str(problem), err=True)
         count = len(error.problems)
-        click.echo(f"mechsim: {count} problem{'s' if count != 1 else ''} found; nothing was run", err=True)
+        click.echo(f"mechsim: {count} problem{'s' if count != 1 else ''} found; no results were written", err=True)
     else:
         click.echo(f"mechsim: error: {error}", err=True)
 

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
 
+from ..errors import EXIT_CHECK_FAILED
 from .options import case_argument, progress
 
 
@@ -13,13 +15,18 @@ from .options import case_argument, progress
 Examples:
   mechsim run cases/sicomat_5m4s.yaml
   mechsim run cases/sicomat_5m4s.yaml -o /tmp/5m4s
-Writes DIR/summary.json, one CSV table per analysis and DIR/report.html. The folder is built
-aside and renamed into place: a failed run leaves the previous results untouched.
+  mechsim run cases/emps.yaml --no-pdf          # HTML only, exit 1 if a check fails
+  SOURCE_DATE_EPOCH=1700000000 mechsim run cases/emps.yaml   # byte-identical reports
+Writes DIR/summary.json, one CSV table per analysis, DIR/report.html and DIR/report.pdf
+(unless --no-pdf). The folder is built aside and renamed into place: a failed run leaves the previous
+results untouched. Exit code 0: all acceptance checks passed (or none declared); 1: a check
+failed; 2: bad input; 3: an analysis failed.
 """)
 @case_argument
 @click.option("-o", "--output", "output_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Output folder (default: output/<case name>/).")
-def run(case: str, output_dir: Path | None) -> None:
+@click.option("--pdf/--no-pdf", default=True, show_default=True, help="Also write report.pdf (WeasyPrint, needs Pango).")
+def run(case: str, output_dir: Path | None, pdf: bool) -> None:
     """Run the analyses of CASE and write its results and report."""
     from ..case import load_case
     from ..pipeline import run_case, write_outputs
@@ -28,5 +35,9 @@ def run(case: str, output_dir: Path | None) -> None:
     target = output_dir or Path("output") / loaded.name
     result = run_case(loaded, progress=lambda name: progress(f"{loaded.name}: {name} analysis"))
     progress(f"{loaded.name}: writing report")
-    document = write_outputs(result, target)
+    document = write_outputs(result, target, pdf=pdf)
+    for failure in document.get("failures", ()):
+        click.echo(f"{loaded.name}: {failure}", err=True)
     click.echo(f"{loaded.name}: {document['status']}  report: {target / 'report.html'}")
+    if document["status"] != "passed":
+        sys.exit(EXIT_CHECK_FAILED)

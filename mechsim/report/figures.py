@@ -72,6 +72,29 @@ def mode_shapes(modal, max_modes: int = 6):
 
 RUN_STYLES = ["-", "--", ":", "-."]
 
+#: Longest line drawn as is; longer ones are thinned to the min and max of each of
+#: MAX_POINTS/2 buckets, which looks the same at print resolution (a 7-inch axis is ~2000 dots
+#: at 300 dpi) and keeps every peak, but makes the SVG and the PDF ten times smaller.
+MAX_POINTS = 4000
+
+
+def envelope(x: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) thinned to the minimum and maximum of each bucket of samples, in time order."""
+    n = y.size
+    if n <= max_points:
+        return x, y
+    size = -(-n // (max_points // 2))  # samples per bucket, rounded up
+    buckets = -(-n // size)
+    padded = np.full(buckets * size, np.nan)
+    padded[:n] = y
+    blocks = padded.reshape(buckets, size)
+    offsets = np.arange(buckets) * size
+    with np.errstate(invalid="ignore"):
+        low_at = offsets + np.nanargmin(blocks, axis=1)
+        high_at = offsets + np.nanargmax(blocks, axis=1)
+    index = np.column_stack((np.minimum(low_at, high_at), np.maximum(low_at, high_at))).ravel()
+    return x[index], y[index]
+
 
 def _panel(axis, runs, names, ylabel):
     plotted = False
@@ -79,7 +102,7 @@ def _panel(axis, runs, names, ylabel):
         for colour, name in zip(MODE_COLOURS * 2, names):
             if name in run.signals:
                 label = name if len(runs) == 1 else f"{name} ({run.name})"
-                axis.plot(run.time, run.signals[name].values, style, color=colour, linewidth=1.1, label=label)
+                axis.plot(*envelope(run.time, run.signals[name].values), style, color=colour, linewidth=1.1, label=label)
                 plotted = True
     axis.set_ylabel(ylabel)
     if plotted:
@@ -300,4 +323,58 @@ def loop_steps(loops: dict):
         axis.set_title(f"closed {name} loop, unit step of its set-point", fontsize=8)
         axis.legend(fontsize=7)
     axes[-1, 0].set_xlabel("time [s]")
+    return figure
+
+
+def comparison_signal(comparison, signal, detail: float = 0.5):
+    """Measured and simulated signal overlaid (top), their residual (middle) and a detail of
+    ``detail`` seconds around the largest error (bottom), where the full record hides it."""
+    plt = _pyplot()
+    figure, (top, middle, bottom) = plt.subplots(3, 1, figsize=(7.0, 5.4), height_ratios=(2.0, 1.0, 1.6), layout="constrained")
+    measured_style = {"color": COLOURS["measured"], "linewidth": 1.2, "label": "measured"}
+    simulated_style = {"color": COLOURS["simulated"], "linewidth": 1.0, "linestyle": "--", "label": f"simulated ({comparison.run})"}
+    top.plot(*envelope(signal.time, signal.measured), **measured_style)
+    top.plot(*envelope(signal.time, signal.simulated), **simulated_style)
+    top.set_ylabel(f"{signal.name} [{signal.unit}]")
+    top.legend(fontsize=7, loc="best")
+    relative = signal.metrics["relative_error"]
+    top.set_title(f"{signal.name}: measured vs simulated (relative error {100 * relative:.4g} %)")
+    middle.plot(*envelope(signal.time, signal.residual), color=COLOURS["limit"], linewidth=0.8)
+    middle.axhline(0.0, color="black", linewidth=0.6)
+    middle.set_ylabel(f"residual [{signal.unit}]")
+    middle.set_xlabel("time [s]")
+    middle.sharex(top)
+    worst = float(signal.time[int(np.argmax(np.abs(signal.residual)))])
+    start = max(float(signal.time[0]), worst - detail / 2)
+    stop = min(float(signal.time[-1]), start + detail)
+    inside = (signal.time >= start) & (signal.time <= stop)
+    bottom.plot(signal.time[inside], signal.measured[inside], marker=".", markersize=2, **measured_style)
+    bottom.plot(signal.time[inside], signal.simulated[inside], **simulated_style)
+    bottom.set_ylabel(f"{signal.name} [{signal.unit}]")
+    bottom.set_xlabel("time [s]")
+    bottom.set_title(f"detail around the largest error (t = {worst:.4g} s)", fontsize=8)
+    top.axvspan(start, stop, color=COLOURS["reference"], alpha=0.15, linewidth=0)
+    return figure
+
+
+def tube_plot(signal):
+    """The tolerance tube around the measured signal, drawn relative to the measurement (the tube
+    is often far narrower than the signal's range): edges minus measured, simulated minus measured,
+    samples outside the tube marked."""
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(7.0, 2.9), layout="constrained")
+    lower = signal.tube_lower - signal.measured
+    upper = signal.tube_upper - signal.measured
+    t_low, lower = envelope(signal.time, lower)
+    t_up, upper = envelope(signal.time, upper)
+    axis.fill_between(t_low, lower, np.interp(t_low, t_up, upper), color=COLOURS["reference"], alpha=0.25, linewidth=0, label="tube")
+    axis.plot(*envelope(signal.time, -signal.residual), color=COLOURS["simulated"], linewidth=0.9, label="simulated − measured")
+    outside = (signal.simulated < signal.tube_lower) | (signal.simulated > signal.tube_upper)
+    if np.any(outside):
+        axis.plot(signal.time[outside], -signal.residual[outside], "x", color=COLOURS["limit"], markersize=3,
+                  label=f"outside ({100 * np.mean(outside):.3g} %)")
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel(f"{signal.name} − measured [{signal.unit}]")
+    axis.set_title(f"{signal.name}: tolerance tube")
+    axis.legend(fontsize=7, loc="best")
     return figure

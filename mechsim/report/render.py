@@ -31,7 +31,8 @@ def templates_dir() -> Path:
     raise ReportError("report templates not found (looked in: " + ", ".join(map(str, candidates)) + ")")
 
 
-def report_date() -> str:
+def report_moment() -> _dt.datetime:
+    """Now, or SOURCE_DATE_EPOCH when set (reproducible reports)."""
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
     if epoch:
         try:
@@ -40,7 +41,11 @@ def report_date() -> str:
             raise ReportError(f"SOURCE_DATE_EPOCH must be an integer, got {epoch!r}") from None
     else:
         moment = _dt.datetime.now(tz=_dt.timezone.utc)
-    return moment.strftime("%Y-%m-%d %H:%M UTC")
+    return moment.replace(microsecond=0)
+
+
+def report_date() -> str:
+    return report_moment().strftime("%Y-%m-%d %H:%M UTC")
 
 
 def _environment():
@@ -133,6 +138,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         case=case,
         version=__version__,
         date=report_date(),
+        created=report_moment().isoformat(),
         parameters=parameter_rows(case),
         modal=modal,
         simulation=case_result.results.get("simulate"),
@@ -140,6 +146,8 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         frequency=case_result.results.get("frequency"),
         tuning=case_result.results.get("tune"),
         torque_speed=case_result.results.get("torque_speed"),
+        comparison=case_result.results.get("compare"),
+        measurement=case.spec.measurement,
         figures=figures,
         wall_times=case_result.wall_times,
     )
@@ -176,6 +184,12 @@ def build_figures(case_result) -> dict[str, str]:
         out["tune_bode"] = fig.to_svg(fig.loop_bode(loops))
         out["tune_nichols"] = fig.to_svg(fig.nichols(loops))
         out["tune_steps"] = fig.to_svg(fig.loop_steps(loops))
+    comparison = case_result.results.get("compare")
+    if comparison is not None:
+        for name, signal in comparison.signals.items():
+            out[f"compare_{name}"] = fig.to_svg(fig.comparison_signal(comparison, signal))
+            if signal.tube_lower is not None:
+                out[f"tube_{name}"] = fig.to_svg(fig.tube_plot(signal))
     reductions = case_result.results.get("reduce")
     if reductions is not None:
         for index, result in enumerate(reductions.results):
@@ -186,3 +200,34 @@ def build_figures(case_result) -> dict[str, str]:
                 if "time" in result.responses:
                     out[f"reduce{index}_step"] = fig.to_svg(fig.step_comparison(result))
     return out
+
+
+def render_pdf(html: str) -> bytes:
+    """The same report as PDF (WeasyPrint: print CSS, page numbers, table of contents with page
+    numbers, bookmarks). With SOURCE_DATE_EPOCH set the bytes are reproducible: the creation date
+    comes from the HTML and fontTools stamps subset fonts with that epoch."""
+    try:
+        import weasyprint
+    except ImportError:
+        raise ReportError("the PDF report needs WeasyPrint: pip install weasyprint (or run with --no-pdf)") from None
+    except OSError as exc:  # WeasyPrint loads Pango through cffi at import
+        raise ReportError(f"WeasyPrint cannot load its system libraries ({exc}); install Pango "
+                          "(Debian: apt install libpango-1.0-0 libpangoft2-1.0-0) or run with --no-pdf") from None
+    import logging
+
+    # WeasyPrint warns about every CSS property it ignores (e.g. screen-only rules); keep stderr for ours
+    logging.getLogger("weasyprint").setLevel(logging.ERROR)
+    logging.getLogger("fontTools").setLevel(logging.ERROR)
+    try:
+        return weasyprint.HTML(string=html, base_url=str(templates_dir())).write_pdf()
+    except Exception as exc:  # a rendering failure is a report failure, not a crash
+        raise ReportError(f"PDF rendering failed ({type(exc).__name__}): {exc}") from None
+
+
+def render_index(batch, junit_name: str | None = None) -> str:
+    """HTML table of a batch of cases: status, key metrics, links to each report."""
+    from .. import __version__
+
+    env = _environment()
+    css = (templates_dir() / "report.css").read_text(encoding="utf-8")
+    return env.get_template("index.html.j2").render(css=css, batch=batch, version=__version__, date=report_date(), junit=junit_name)

@@ -1,0 +1,65 @@
+# EMPS: Electro-Mechanical Positioning System (Janot, Gautier, Brunot, "Data Set and Reference
+# Models of EMPS", Nonlinear System Identification Benchmarks 2019). Validation record.
+name: emps_pulses
+description: |
+  The EMPS test bench: a Maxon DC motor driving a load through a ball screw, a prismatic joint
+  in position control. Model of the benchmark's eqs. (1)-(7) with the published IDIM-LS
+  parameters: M = 95.1089 kg, Fv = 203.5034 N*s/m, Fc = 20.3935 N, offset = -3.1648 N
+  (tau = M qdd + Fv qd + Fc sign(qd) + offset, so +3.1648 N acts on the load).
+  Controller (eq. 6, 1 kHz dSPACE): v = kp*kv*(qr - q) - kv*qd_f with kp = 160.18 1/s,
+  kv = 243.45 V/(m/s), qd_f from the two-tap FIR filter then a difference, saturated at 10 V;
+  force = gtau*v with the drive gain gtau = 35.15065 N/V (constant stored in the .mat file).
+  The encoder gives 50000 counts per screw revolution; the recorded qm moves in steps of
+  5e-8 m, which is the quantization applied to the simulated feedback.
+  Pulses: pulses_N (0 or 5, a 1 Hz square wave) is, despite its name, a voltage added to the
+  controller output before the drive: the recorded vir, the drive input, jumps by 5 V at each
+  rising edge. Read as newtons on the load instead, the simulated force misses gtau*vir by 36 %
+  (measured with mechsim), against 5.3 % this way. So the pulses are a command disturbance here,
+  and the measured force is gtau*vir, pulses included.
+  Reference: the measured set-point qg of data/DATA_EMPS_PULSES.mat. The record starts while the
+  load is already moving: the initial position and velocity are the first sample of qm and
+  (qm[1] - qm[0]) / 1 ms.
+model:
+  type: lumped
+  bodies:
+    - {name: load, mass: 95.1089 kg}
+  friction:
+    - {body: load, viscous: 203.5034 N*s/m, coulomb: 20.3935 N}
+  inputs:
+    - {name: force, force_on: load}
+    - {name: offset, force_on: load}
+  outputs:
+    - {name: position, position_of: load}
+    - {name: velocity, velocity_of: load}
+    - {name: acceleration, acceleration_of: load}
+actuator: {type: force_source, input: force, gain: 35.15065188248547, max_command: 10, command_unit: V}
+control:
+  type: cascade
+  sample_time: 0.001 s
+  position: {measured: position, gain: 160.18, resolution: 5.0e-8 m}
+  speed: {from_position: fir2, structure: P, kp: 243.45}
+analyses:
+  simulate:
+    name: validation
+    reference: {type: table, file: data/DATA_EMPS_PULSES.mat, time: t, value: qg}
+    disturbances:
+      - {input: offset, signal: {type: constant, value: 3.1648 N}}
+      - {command: true, signal: {type: table, file: data/DATA_EMPS_PULSES.mat, time: t, value: pulses_N, interpolation: previous}}
+    initial:
+      position: {load: 7.67021588e-6}  # qm[0]
+      velocity: {load: 6.874e-3}       # (qm[1] - qm[0]) / 1 ms
+measurement:
+  file: data/DATA_EMPS_PULSES.mat
+  time: t
+  signals:
+    position: {source: qm, unit: m}
+    velocity: {source: qm, unit: m, derive: velocity, filter: {order: 4, cutoff: 100 Hz}}
+    acceleration: {source: qm, unit: m, derive: acceleration, filter: {order: 4, cutoff: 100 Hz}}
+    force: {source: vir, scale: 35.15065188248547, unit: N}   # gtau [N/V] * vir [V]: drive force
+# The EMPS paper's Simulink reference on the validation record (relative errors, eq. 11): mechsim
+# must do as well or better with the same model, so the paper's numbers are the limits.
+acceptance:
+  position: {max_relative_error: 0.0080 %, tube: {time: 1 ms, value: 0.02 mm, max_outside: 0.01}}
+  velocity: {max_relative_error: 0.479 %}
+  acceleration: {max_relative_error: 19.8 %}
+  force: {max_relative_error: 8.94 %}

@@ -1,0 +1,461 @@
+"""Measured data into one table of named signals in SI, on one time base starting at 0.
+
+Sources: CSV (units in the header, ``position [mm]``), MATLAB .mat and NumPy .npz, CAN logs in
+every format python-can reads (Vector ASC and BLF, PCAN TRC, candump ``-l`` .log, python-can CSV,
+MF4 with asammdf) plus candump's console formats (through cantools' log parser), decoded with a
+DBC/KCD/ARXML/SYM database through cantools -- or with a CANopen PDO mapping given in the case --
+and MDF4 measurement channels (asammdf, optional).
+
+Every failure is one :class:`~mechsim.errors.DataError` naming the file (and the line or frame
+where that is known); nothing raw (``UnicodeDecodeError``, ``struct.error``, ``zlib.error``)
+gets through. Plausibility is checked: timestamps increasing, no gaps (NaN) unless allowed, every
+requested signal present, frame lengths as the database says.
+
+Time zero is the first row or frame of the file (BLF stores absolute times, ASC relative ones:
+both line up the same way).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DataError
+from ..units import Dimension, UnitError, format_dimension, unit_factor
+
+CAN_SUFFIXES = {".asc", ".blf", ".trc", ".log", ".mf4"}
+TABLE_SUFFIXES = {".csv", ".txt", ".mat", ".npz"}
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a measured signal comes from and how it becomes SI: ``(raw * scale + offset) [unit]``."""
+
+    name: str
+    source: str
+    unit: str | None = None
+    scale: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class PdoEntry:
+    name: str
+    bits: int
+    signed: bool = False
+    scale: float = 1.0
+    object: int | None = None
+    subindex: int | None = None
+
+
+@dataclass(frozen=True)
+class Pdo:
+    cob_id: int
+    entries: tuple[PdoEntry, ...]
+    name: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class Measurement:
+    """Measured signals (SI) on ``time`` [s], which starts at 0 at the first row or frame."""
+
+    file: str
+    time: np.ndarray
+    signals: dict[str, np.ndarray]
+    dimensions: dict[str, Dimension | None]  # None: the file and the case give no unit (taken as SI)
+    start_time: float
+    frames: int = 0
+    error_frames: int = 0
+    skipped_frames: int = 0
+    notes: tuple[str, ...] = field(default=())
+
+    def unit(self, name: str) -> str:
+        dimension = self.dimensions.get(name)
+        return format_dimension(dimension) if dimension is not None else "SI"
+
+    def to_pandas(self):
+        import pandas as pd
+
+        data = {"time [s]": self.time}
+        data.update({f"{name} [{self.unit(name)}]": values for name, values in self.signals.items()})
+        return pd.DataFrame(data).set_index("time [s]")
+
+
+def _si(values: np.ndarray, source: Source, header_unit: str | None, path) -> tuple[np.ndarray, Dimension | None]:
+    """Scaled, offset and converted to SI; the dimension when a unit is known (else None)."""
+    unit = source.unit or header_unit
+    values = values * source.scale + source.offset
+    if not unit:
+        return values, None
+    try:
+        factor, dimension = unit_factor(unit)
+    except UnitError as exc:
+        raise DataError(path, f"signal {source.name!r}: {exc}") from None
+    return values * factor, dimension
+
+
+def _check_time(time: np.ndarray, path, what: str = "row", first_line: int = 0) -> None:
+    """Finite, strictly increasing; ``first_line`` is the file line of sample 0 (0: not a text file)."""
+    def line(i: int) -> int:
+        return first_line + i if first_line else 0
+
+    if time.size < 2:
+        raise DataError(path, "fewer than two samples")
+    if not np.all(np.isfinite(time)):
+        bad = int(np.nonzero(~np.isfinite(time))[0][0])
+        raise DataError(path, f"time is not finite at {what} {bad + 1}", line=line(bad))
+    steps = np.diff(time)
+    if np.any(steps <= 0):
+        bad = int(np.nonzero(steps <= 0)[0][0])
+        raise DataError(path, f"time does not increase at {what} {bad + 2} ({time[bad]:.9g} s then {time[bad + 1]:.9g} s)",
+                        line=line(bad + 1))
+
+
+def _check_finite(name: str, values: np.ndarray, path, allow_gaps: bool, first_line: int = 2) -> np.ndarray:
+    bad = np.nonzero(~np.isfinite(values))[0]
+    if bad.size and not allow_gaps:
+        raise DataError(path, f"signal {name!r} has a gap (no number) at row {bad[0] + 1}; set allow_gaps to interpolate over gaps",
+                        line=int(bad[0]) + first_line)
+    if bad.size:
+        good = np.nonzero(np.isfinite(values))[0]
+        if good.size < 2:
+            raise DataError(path, f"signal {name!r} has fewer than two numbers")
+        values = values.copy()
+        values[bad] = np.interp(bad, good, values[good])
+    return values
+
+
+# --------------------------------------------------------------------------------- tables
+def split_header(header: str) -> tuple[str, str | None]:
+    """``"position [mm]"`` -> ("position", "mm"); also ``position (mm)`` and ``position/mm``."""
+    text = str(header).strip()
+    for opening, closing in (("[", "]"), ("(", ")")):
+        if text.endswith(closing) and opening in text:
+            start = text.rindex(opening)
+            return text[:start].strip(), text[start + 1: -1].strip() or None
+    return text, None
+
+
+def read_table_measurement(path: Path, sources: list[Source], *, time: str | None = None, separator: str | None = None,
+                           decimal: str = ".", allow_gaps: bool = False) -> Measurement:
+    suffix = path.suffix.lower()
+    if suffix in (".mat", ".npz"):
+        from .tables import column, read_arrays
+
+        arrays = read_arrays(path)
+        time_name = time or next((k for k in ("t", "time", "Time") if k in arrays), None)
+        if time_name is None:
+            raise DataError(path, f"no time variable (name it with measurement.time; variables: {', '.join(sorted(arrays))})")
+        t = column(arrays, time_name, path)
+        _check_time(t, path, "sample")
+        signals, units = {}, {}
+        for s in sources:
+            values = column(arrays, s.source, path)
+            if values.shape != t.shape:
+                raise DataError(path, f"{s.source!r} has {values.size} samples, the time {t.size}")
+            signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, None, path)
+        return Measurement(str(path), t - t[0], signals, units, float(t[0]))
+    import pandas as pd
+
+    try:
+        frame = pd.read_csv(path, sep=separator if separator else None, decimal=decimal, engine="python", skipinitialspace=True)
+    except FileNotFoundError:
+        raise DataError(path, "file not found") from None
+    except UnicodeDecodeError as exc:
+        raise DataError(path, f"not text in the expected encoding (byte {exc.start})") from None
+    except Exception as exc:  # pandas ParserError, EmptyDataError, csv.Error ...
+        raise DataError(path, f"cannot read as CSV ({type(exc).__name__}): {str(exc).splitlines()[0] if str(exc) else ''}") from None
+    columns = {}
+    for header in frame.columns:
+        base, unit = split_header(header)
+        columns[base] = (header, unit)
+        columns[str(header).strip()] = (header, unit)
+    time_key = time or next((k for k in ("time", "t", "Time", "TIME") if k in columns), None)
+    if time_key is None or time_key not in columns:
+        raise DataError(path, f"no time column (name it with measurement.time; columns: {', '.join(map(str, frame.columns))})")
+    header, time_unit = columns[time_key]
+    t = pd.to_numeric(frame[header], errors="coerce").to_numpy(dtype=float)
+    if time_unit:
+        try:
+            t = t * unit_factor(time_unit)[0]
+        except UnitError as exc:
+            raise DataError(path, f"time column: {exc}") from None
+    bad = np.nonzero(~np.isfinite(t))[0]
+    if bad.size:
+        raise DataError(path, f"time column is not a number at row {bad[0] + 1}", line=int(bad[0]) + 2)
+    _check_time(t, path, first_line=2)
+    signals, units = {}, {}
+    for s in sources:
+        if s.source not in columns:
+            raise DataError(path, f"no column {s.source!r} for signal {s.name!r} (columns: {', '.join(map(str, frame.columns))})")
+        header, unit = columns[s.source]
+        values = pd.to_numeric(frame[header], errors="coerce").to_numpy(dtype=float)
+        signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, unit, path)
+    return Measurement(str(path), t - t[0], signals, units, float(t[0]))
+
+
+# --------------------------------------------------------------------------------- CAN
+def _frames(path: Path):
+    """(timestamp, arbitration_id, is_extended, data, is_error, is_remote, is_fd) for every frame."""
+    import can
+
+    suffix = path.suffix.lower()
+    if suffix == ".mf4":
+        try:
+            import asammdf  # noqa: F401
+        except ImportError:
+            raise DataError(path, "reading MF4 needs asammdf: pip install asammdf") from None
+    try:
+        reader = can.LogReader(str(path))
+        for message in reader:
+            yield (float(message.timestamp), int(message.arbitration_id), bool(message.is_extended_id), bytes(message.data),
+                   bool(message.is_error_frame), bool(message.is_remote_frame), bool(message.is_fd))
+        return
+    except DataError:
+        raise
+    except Exception as first:
+        if suffix != ".log":
+            raise DataError(path, f"cannot read the CAN log ({type(first).__name__}): {first}") from None
+    # candump console formats ("  vcan0  0C8   [8]  F0 00 ...", with or without timestamps)
+    from cantools.logreader import Parser
+
+    try:
+        with open(path, encoding="utf-8", errors="strict") as handle:
+            count = 0
+            for entry in Parser(handle):
+                if entry is None:
+                    continue
+                count += 1
+                stamp = entry.timestamp
+                if stamp is None:
+                    seconds = float(count)  # no times in the log: frame order only
+                elif hasattr(stamp, "timestamp"):
+                    seconds = stamp.timestamp()
+                elif hasattr(stamp, "total_seconds"):
+                    seconds = stamp.total_seconds()
+                else:
+                    seconds = float(stamp)
+                yield (seconds, int(entry.frame_id), entry.frame_id > 0x7FF, bytes(entry.data), False, False, len(entry.data) > 8)
+    except UnicodeDecodeError as exc:
+        raise DataError(path, f"not a text CAN log (byte {exc.start})") from None
+
+
+def _console_error_frames(path: Path) -> int:
+    """candump console logs mark error frames with the word ERROR (cantools skips those lines)."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            return sum(1 for line in handle if line.split() and "ERROR" in line.split()[1:3])
+    except OSError:
+        return 0
+
+
+def _load_database(path: Path):
+    import cantools
+
+    if not path.is_file():
+        raise DataError(path, "database file not found")
+    try:
+        return cantools.database.load_file(str(path), strict=False)
+    except Exception as exc:  # cantools raises ParseError, UnsupportedDatabaseFormatError, ...
+        raise DataError(path, f"cannot read the CAN database ({type(exc).__name__}): {exc}") from None
+
+
+MERGE_METHODS = ("previous", "linear", "nearest")
+
+
+def _merge(base: np.ndarray, times: np.ndarray, values: np.ndarray, method: str) -> np.ndarray:
+    """A message's values at the base times: the last value received (previous), linear
+    between frames, or the nearest frame. Before a message's first frame its first value."""
+    if times.size == 1:
+        return np.full(base.shape, values[0])
+    if method == "linear":
+        return np.interp(base, times, values)
+    if method == "previous":
+        index = np.searchsorted(times, base, side="right") - 1
+        return values[np.clip(index, 0, times.size - 1)]
+    right = np.clip(np.searchsorted(times, base), 1, times.size - 1)
+    left = right - 1
+    nearer_left = (base - times[left]) <= (times[right] - base)
+    return values[np.where(nearer_left, left, right)]
+
+
+def read_can_measurement(path: Path, sources: list[Source], *, database: Path | None = None, pdos: tuple[Pdo, ...] = (),
+                         time_base: str | None = None, merge: str = "previous") -> Measurement:
+    """Decode the requested ``MESSAGE.signal`` sources; each message's own times, then one base:
+    the frames of ``time_base``'s message, other messages merged onto it by ``merge``."""
+    if merge not in MERGE_METHODS:
+        raise ValueError(f"merge must be one of {MERGE_METHODS}")
+    if database is None and not pdos:
+        raise DataError(path, "a CAN log needs a database (measurement.dbc) or a PDO mapping (measurement.pdo)")
+    db = _load_database(database) if database is not None else None
+    # which frame ids carry which requested sources
+    wanted: dict[tuple[int, bool], dict] = {}
+    database_units: dict[str, str | None] = {}
+    for s in sources:
+        message_name, _, signal_name = s.source.rpartition(".")
+        if db is not None:
+            try:
+                message = db.get_message_by_name(message_name) if message_name else None
+            except KeyError:
+                message = None
+            if message is None:
+                names = ", ".join(m.name for m in db.messages[:20])
+                raise DataError(database, f"signal {s.name!r}: no message {message_name!r} in the database (messages: {names})")
+            if signal_name not in {sig.name for sig in message.signals}:
+                raise DataError(database, f"message {message_name!r} has no signal {signal_name!r} "
+                                          f"(signals: {', '.join(sig.name for sig in message.signals)})")
+            key = (message.frame_id, message.is_extended_frame)
+            entry = wanted.setdefault(key, {"message": message, "kind": "dbc", "sources": [], "name": message.name})
+            database_units[s.name] = next(sig.unit for sig in message.signals if sig.name == signal_name) or None
+        else:
+            pdo = next((p for p in pdos if (p.name or f"PDO_{p.cob_id:#x}") == message_name or (not message_name and
+                        any(e.name == signal_name for e in p.entries))), None)
+            if pdo is None or signal_name not in {e.name for e in pdo.entries}:
+                raise DataError(path, f"signal {s.name!r}: {s.source!r} is in no PDO of the mapping")
+            key = (pdo.cob_id, False)
+            entry = wanted.setdefault(key, {"pdo": pdo, "kind": "pdo", "sources": [], "name": pdo.name or f"PDO_{pdo.cob_id:#x}"})
+        entry["sources"].append((s, signal_name))
+    series = {s.name: ([], []) for s in sources}
+    first_time = None
+    last_time = -math.inf
+    frames = errors = skipped = 0
+    try:
+        for index, (stamp, frame_id, extended, data, is_error, is_remote, is_fd) in enumerate(_frames(path), start=1):
+            frames += 1
+            if first_time is None:
+                first_time = stamp
+            if not math.isfinite(stamp):
+                raise DataError(path, "timestamp is not a number", frame=index)
+            if stamp < last_time:
+                raise DataError(path, f"timestamp goes back in time ({last_time:.6f} s then {stamp:.6f} s)", frame=index)
+            last_time = stamp
+            if is_error:
+                errors += 1
+                continue
+            entry = wanted.get((frame_id, extended)) or wanted.get((frame_id, not extended))
+            if entry is None or is_remote:
+                skipped += 1
+                continue
+            if entry["kind"] == "dbc":
+                message = entry["message"]
+                if len(data) != message.length:
+                    raise DataError(path, f"frame of {message.name} (id {frame_id:#x}) has {len(data)} bytes, the database "
+                                          f"says {message.length}", frame=index)
+                try:
+                    decoded = message.decode(data, decode_choices=False, scaling=True)
+                except Exception as exc:  # cantools DecodeError and friends
+                    raise DataError(path, f"cannot decode {message.name}: {exc}", frame=index) from None
+            else:
+                decoded = _decode_pdo(entry["pdo"], data, path, index)
+            for s, signal_name in entry["sources"]:
+                if signal_name in decoded:  # a multiplexed signal is only in some frames
+                    value = decoded[signal_name]
+                    if isinstance(value, (int, float, np.integer, np.floating)):
+                        series[s.name][0].append(stamp)
+                        series[s.name][1].append(float(value))
+    except DataError:
+        raise
+    except Exception as exc:
+        raise DataError(path, f"cannot read the CAN log ({type(exc).__name__}): {exc}", frame=frames + 1) from None
+    if path.suffix.lower() == ".log":
+        errors = max(errors, _console_error_frames(path))
+    if first_time is None:
+        raise DataError(path, "the log has no frames")
+    for name, (times, _) in series.items():
+        if not times:
+            message = next(e["name"] for e in wanted.values() if any(s.name == name for s, _ in e["sources"]))
+            raise DataError(path, f"signal {name!r} never appears in the log (no frame of {message})")
+    # one time base: the frames of the chosen (default: the first) signal's message
+    base_name = time_base or sources[0].name
+    if base_name not in series:
+        raise DataError(path, f"time_base {base_name!r} is not one of the signals")
+    notes: list[str] = []
+    base = np.asarray(series[base_name][0]) - first_time
+    if base.size >= 2 and np.any(np.diff(base) <= 0):
+        # several frames of one message at the same instant: keep the last of each instant
+        keep = np.concatenate((np.diff(base) > 0, [True]))
+        base = base[keep]
+    if base.size < 2:
+        raise DataError(path, f"signal {base_name!r} has fewer than two frames")
+    signals, units = {}, {}
+    for s in sources:
+        times = np.asarray(series[s.name][0]) - first_time
+        values = np.asarray(series[s.name][1])
+        if times.size >= 2:
+            keep = np.concatenate((np.diff(times) > 0, [True]))
+            times, values = times[keep], values[keep]
+        resampled = values if s.name == base_name and times.size == base.size else _merge(base, times, values, merge)
+        unit = database_units.get(s.name)
+        if s.unit is None and unit is not None:
+            try:
+                unit_factor(unit)
+            except UnitError:
+                notes.append(f"signal {s.name!r}: the database unit {unit!r} is not one mechsim reads; taken as SI")
+                unit = None
+        signals[s.name], units[s.name] = _si(resampled, s, unit, path)
+    if errors:
+        notes.append(f"{errors} error frame(s) skipped")
+    if skipped:
+        notes.append(f"{skipped} frame(s) of other messages skipped")
+    return Measurement(str(path), base, signals, units, float(first_time), frames, errors, skipped, tuple(notes))
+
+
+def _decode_pdo(pdo: Pdo, data: bytes, path, index: int) -> dict[str, float]:
+    """CANopen PDO: mapped objects packed little-endian in mapping order (CiA 301)."""
+    total = sum(e.bits for e in pdo.entries)
+    if len(data) * 8 < total:
+        raise DataError(path, f"PDO {pdo.cob_id:#x} has {len(data)} bytes, its mapping needs {math.ceil(total / 8)}", frame=index)
+    raw = int.from_bytes(data, "little")
+    out, position = {}, 0
+    for e in pdo.entries:
+        value = (raw >> position) & ((1 << e.bits) - 1)
+        if e.signed and value >= 1 << (e.bits - 1):
+            value -= 1 << e.bits
+        out[e.name] = value * e.scale
+        position += e.bits
+    return out
+
+
+# --------------------------------------------------------------------------------- MDF4 channels
+def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool = False) -> Measurement:
+    try:
+        from asammdf import MDF
+    except ImportError:
+        raise DataError(path, "reading MDF4 channels needs asammdf: pip install asammdf") from None
+    try:
+        mdf = MDF(str(path))
+        channels = {s.name: mdf.get(s.source) for s in sources}
+    except Exception as exc:
+        raise DataError(path, f"cannot read the MDF file ({type(exc).__name__}): {exc}") from None
+    first = channels[sources[0].name]
+    base = np.asarray(first.timestamps, dtype=float)
+    _check_time(base, path, "sample")
+    signals, units = {}, {}
+    for s in sources:
+        channel = channels[s.name]
+        values = np.interp(base, np.asarray(channel.timestamps, float), np.asarray(channel.samples, float))
+        signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, channel.unit or None, path)
+    return Measurement(str(path), base - base[0], signals, units, float(base[0]))
+
+
+def read_measurement(path: str | Path, sources: list[Source], *, database: str | Path | None = None, pdos: tuple[Pdo, ...] = (),
+                     time: str | None = None, separator: str | None = None, decimal: str = ".", allow_gaps: bool = False,
+                     time_base: str | None = None, merge: str = "previous") -> Measurement:
+    """Read any supported measurement file; see the module docstring."""
+    path = Path(path)
+    if not path.is_file():
+        raise DataError(path, "file not found")
+    if not sources:
+        raise DataError(path, "no signals requested from the measurement")
+    suffix = path.suffix.lower()
+    if suffix in CAN_SUFFIXES or (suffix == ".csv" and (database is not None or pdos)):
+        if suffix == ".mf4" and database is None and not pdos:
+            return read_mdf_measurement(path, sources, allow_gaps=allow_gaps)
+        return read_can_measurement(path, sources, database=Path(database) if database else None, pdos=pdos, time_base=time_base,
+                                    merge=merge)
+    if suffix in TABLE_SUFFIXES:
+        return read_table_measurement(path, sources, time=time, separator=separator, decimal=decimal, allow_gaps=allow_gaps)
+    raise DataError(path, f"unsupported measurement file type {suffix!r} (.csv .mat .npz .asc .blf .trc .log .mf4)")
