@@ -52,3 +52,20 @@ def chain_case(masses, stiffnesses, *, grounded=True, damping=0.0) -> str:
 
 def assert_close(actual, desired, rtol=1e-7, atol=0.0):
     np.testing.assert_allclose(actual, desired, rtol=rtol, atol=atol)
+
+
+_BUNDLED: dict[str, object] = {}
+
+
+@pytest.fixture(scope="session")
+def bundled_result():
+    """run_case on a bundled case, once per test session (several tests read the same results)."""
+    from mechsim.case import load_case
+    from mechsim.pipeline import run_case
+
+    def get(stem: str):
+        if stem not in _BUNDLED:
+            _BUNDLED[stem] = run_case(load_case(CASES / f"{stem}.yaml"))
+        return _BUNDLED[stem]
+
+    return get

@@ -3,7 +3,7 @@
 import pytest
 
 from mechsim.case import load_case
-from mechsim.pipeline import run_case, write_outputs
+from mechsim.pipeline import write_outputs
 from tests.conftest import CASES
 
 ALL_CASES = sorted(CASES.glob("*.yaml"))
@@ -14,9 +14,9 @@ def test_there_are_cases():
 
 
 @pytest.mark.parametrize("path", ALL_CASES, ids=lambda p: p.stem)
-def test_case_validates_and_runs(path, tmp_path):
+def test_case_validates_and_runs(path, tmp_path, bundled_result):
     case = load_case(path)
-    result = run_case(case)
+    result = bundled_result(path.stem)
     assert result.results, f"{path.name} declares no analyses"
     document = write_outputs(result, tmp_path / case.name)
     assert document["case"] == case.name

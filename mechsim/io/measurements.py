@@ -17,6 +17,7 @@ both line up the same way).
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -198,33 +199,62 @@ def read_table_measurement(path: Path, sources: list[Source], *, time: str | Non
 
 
 # --------------------------------------------------------------------------------- CAN
-def _frames(path: Path):
-    """(timestamp, arbitration_id, is_extended, data, is_error, is_remote, is_fd) for every frame."""
+@dataclass(frozen=True)
+class CanFrame:
+    """One frame of a CAN log, as read (time in the log's own clock, seconds)."""
+
+    time: float
+    arbitration_id: int
+    is_extended_id: bool
+    data: bytes
+    is_error_frame: bool = False
+    is_remote_frame: bool = False
+    is_fd: bool = False
+
+
+def iter_frames(path: Path):
+    """Every frame of a CAN log (:class:`CanFrame`), errors as DataError naming the file and frame.
+
+    python-can reads ASC, BLF, TRC, candump ``-l`` .log, its own CSV and MF4; candump's console
+    formats (``  vcan0  0C8   [8]  F0 00 ...``, with or without a time in parentheses) go through
+    cantools' log parser when python-can cannot read the file.
+    """
     import can
 
+    path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".mf4":
         try:
             import asammdf  # noqa: F401
         except ImportError:
-            raise DataError(path, "reading MF4 needs asammdf: pip install asammdf") from None
+            raise DataError(path, "reading MF4 needs asammdf: pip install 'mechsim[mdf]'") from None
+    from can.io.player import MESSAGE_READERS
+
+    reader_class = MESSAGE_READERS.get(suffix)
+    if reader_class is None:
+        raise DataError(path, f"python-can reads no {suffix!r} CAN logs ({' '.join(sorted(MESSAGE_READERS))})")
+    binary = issubclass(reader_class, can.io.generic.BinaryIOMessageReader)
+    count = 0
     try:
-        reader = can.LogReader(str(path))
-        for message in reader:
-            yield (float(message.timestamp), int(message.arbitration_id), bool(message.is_extended_id), bytes(message.data),
-                   bool(message.is_error_frame), bool(message.is_remote_frame), bool(message.is_fd))
+        # our own handle, closed however the reader or the caller stops: python-can's readers
+        # leave the file open when a damaged header makes their constructor raise. Text logs are
+        # ASCII with comments in whatever code page the logger used: latin-1 reads every byte.
+        with open(path, "rb") if binary else open(path, encoding="latin-1", newline=None) as handle:
+            reader = reader_class(handle)
+            for message in reader:
+                count += 1
+                yield CanFrame(float(message.timestamp), int(message.arbitration_id), bool(message.is_extended_id),
+                               bytes(message.data), bool(message.is_error_frame), bool(message.is_remote_frame), bool(message.is_fd))
         return
     except DataError:
         raise
-    except Exception as first:
-        if suffix != ".log":
-            raise DataError(path, f"cannot read the CAN log ({type(first).__name__}): {first}") from None
-    # candump console formats ("  vcan0  0C8   [8]  F0 00 ...", with or without timestamps)
+    except Exception as first:  # python-can raises anything from ValueError to struct.error and zlib.error
+        if suffix != ".log" or count:
+            raise DataError(path, f"cannot read the CAN log ({type(first).__name__}): {first}", frame=count + 1) from None
     from cantools.logreader import Parser
 
     try:
         with open(path, encoding="utf-8", errors="strict") as handle:
-            count = 0
             for entry in Parser(handle):
                 if entry is None:
                     continue
@@ -238,9 +268,57 @@ def _frames(path: Path):
                     seconds = stamp.total_seconds()
                 else:
                     seconds = float(stamp)
-                yield (seconds, int(entry.frame_id), entry.frame_id > 0x7FF, bytes(entry.data), False, False, len(entry.data) > 8)
+                yield CanFrame(seconds, int(entry.frame_id), entry.frame_id > 0x7FF, bytes(entry.data), is_fd=len(entry.data) > 8)
     except UnicodeDecodeError as exc:
         raise DataError(path, f"not a text CAN log (byte {exc.start})") from None
+    except DataError:
+        raise
+    except Exception as exc:
+        raise DataError(path, f"cannot read the CAN log ({type(exc).__name__}): {exc}", frame=count + 1) from None
+    if count == 0:
+        raise DataError(path, "no CAN frames found (not a CAN log python-can or cantools can read)")
+
+
+@dataclass(frozen=True)
+class DecodedFrame:
+    """A frame decoded with a database (``cantools decode`` in spirit): values, or why not."""
+
+    index: int  # 1-based frame number in the log
+    time: float
+    arbitration_id: int
+    message: str | None
+    values: dict | None
+    error: str | None = None
+
+
+def decode_log(path: Path, database: Path) -> list[DecodedFrame]:
+    """Every data frame of a CAN log decoded with a database; unknown ids and frames of the wrong
+    length are kept with an error text instead of values (the importer rejects the latter)."""
+    db = _load_database(Path(database))
+    out = []
+    with contextlib.closing(iter_frames(Path(path))) as frames:
+        decoded = list(enumerate(frames, start=1))
+    for index, frame in decoded:
+        if frame.is_error_frame or frame.is_remote_frame:
+            continue
+        try:
+            message = db.get_message_by_frame_id(frame.arbitration_id)
+        except KeyError:
+            out.append(DecodedFrame(index, frame.time, frame.arbitration_id, None, None,
+                                    f"unknown frame id {frame.arbitration_id:#x}"))
+            continue
+        if len(frame.data) != message.length:
+            out.append(DecodedFrame(index, frame.time, frame.arbitration_id, message.name, None,
+                                    f"{len(frame.data)} bytes, the database says {message.length}"))
+            continue
+        try:
+            values = message.decode(frame.data, decode_choices=True, scaling=True)
+        except Exception as exc:  # cantools DecodeError and friends
+            out.append(DecodedFrame(index, frame.time, frame.arbitration_id, message.name, None, f"cannot decode: {exc}"))
+            continue
+        out.append(DecodedFrame(index, frame.time, frame.arbitration_id, message.name,
+                                {k: (str(v) if not isinstance(v, (int, float)) else v) for k, v in values.items()}))
+    return out
 
 
 def _console_error_frames(path: Path) -> int:
@@ -323,39 +401,42 @@ def read_can_measurement(path: Path, sources: list[Source], *, database: Path | 
     last_time = -math.inf
     frames = errors = skipped = 0
     try:
-        for index, (stamp, frame_id, extended, data, is_error, is_remote, is_fd) in enumerate(_frames(path), start=1):
-            frames += 1
-            if first_time is None:
-                first_time = stamp
-            if not math.isfinite(stamp):
-                raise DataError(path, "timestamp is not a number", frame=index)
-            if stamp < last_time:
-                raise DataError(path, f"timestamp goes back in time ({last_time:.6f} s then {stamp:.6f} s)", frame=index)
-            last_time = stamp
-            if is_error:
-                errors += 1
-                continue
-            entry = wanted.get((frame_id, extended)) or wanted.get((frame_id, not extended))
-            if entry is None or is_remote:
-                skipped += 1
-                continue
-            if entry["kind"] == "dbc":
-                message = entry["message"]
-                if len(data) != message.length:
-                    raise DataError(path, f"frame of {message.name} (id {frame_id:#x}) has {len(data)} bytes, the database "
-                                          f"says {message.length}", frame=index)
-                try:
-                    decoded = message.decode(data, decode_choices=False, scaling=True)
-                except Exception as exc:  # cantools DecodeError and friends
-                    raise DataError(path, f"cannot decode {message.name}: {exc}", frame=index) from None
-            else:
-                decoded = _decode_pdo(entry["pdo"], data, path, index)
-            for s, signal_name in entry["sources"]:
-                if signal_name in decoded:  # a multiplexed signal is only in some frames
-                    value = decoded[signal_name]
-                    if isinstance(value, (int, float, np.integer, np.floating)):
-                        series[s.name][0].append(stamp)
-                        series[s.name][1].append(float(value))
+        with contextlib.closing(iter_frames(path)) as frame_source:
+            for index, frame in enumerate(frame_source, start=1):
+                stamp, frame_id, extended, data = frame.time, frame.arbitration_id, frame.is_extended_id, frame.data
+                is_error, is_remote = frame.is_error_frame, frame.is_remote_frame
+                frames += 1
+                if first_time is None:
+                    first_time = stamp
+                if not math.isfinite(stamp):
+                    raise DataError(path, "timestamp is not a number", frame=index)
+                if stamp < last_time:
+                    raise DataError(path, f"timestamp goes back in time ({last_time:.6f} s then {stamp:.6f} s)", frame=index)
+                last_time = stamp
+                if is_error:
+                    errors += 1
+                    continue
+                entry = wanted.get((frame_id, extended)) or wanted.get((frame_id, not extended))
+                if entry is None or is_remote:
+                    skipped += 1
+                    continue
+                if entry["kind"] == "dbc":
+                    message = entry["message"]
+                    if len(data) != message.length:
+                        raise DataError(path, f"frame of {message.name} (id {frame_id:#x}) has {len(data)} bytes, the database "
+                                              f"says {message.length}", frame=index)
+                    try:
+                        decoded = message.decode(data, decode_choices=False, scaling=True)
+                    except Exception as exc:  # cantools DecodeError and friends
+                        raise DataError(path, f"cannot decode {message.name}: {exc}", frame=index) from None
+                else:
+                    decoded = _decode_pdo(entry["pdo"], data, path, index)
+                for s, signal_name in entry["sources"]:
+                    if signal_name in decoded:  # a multiplexed signal is only in some frames
+                        value = decoded[signal_name]
+                        if isinstance(value, (int, float, np.integer, np.floating)):
+                            series[s.name][0].append(stamp)
+                            series[s.name][1].append(float(value))
     except DataError:
         raise
     except Exception as exc:

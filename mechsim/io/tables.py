@@ -22,7 +22,8 @@ def read_arrays(path: str | Path) -> dict[str, np.ndarray]:
         if suffix == ".mat":
             return _read_mat(path)
         if suffix == ".npz":
-            with np.load(path, allow_pickle=False) as data:
+            # our own handle: np.load leaves its file open when a damaged archive makes it raise
+            with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as data:
                 return {key: np.asarray(data[key]) for key in data.files}
         if suffix in (".csv", ".txt"):
             import pandas as pd

@@ -75,11 +75,12 @@ RUN_STYLES = ["-", "--", ":", "-."]
 #: Longest line drawn as is; longer ones are thinned to the min and max of each of
 #: MAX_POINTS/2 buckets, which looks the same at print resolution (a 7-inch axis is ~2000 dots
 #: at 300 dpi) and keeps every peak, but makes the SVG and the PDF ten times smaller.
-MAX_POINTS = 4000
+MAX_POINTS = 1500
 
 
-def envelope(x: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+def envelope(x: np.ndarray, y: np.ndarray, max_points: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(x, y) thinned to the minimum and maximum of each bucket of samples, in time order."""
+    max_points = max_points or MAX_POINTS
     n = y.size
     if n <= max_points:
         return x, y

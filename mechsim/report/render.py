@@ -139,6 +139,8 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         version=__version__,
         date=report_date(),
         created=report_moment().isoformat(),
+        # timings differ from run to run: a reproducible report leaves them out
+        reproducible=bool(os.environ.get("SOURCE_DATE_EPOCH")),
         parameters=parameter_rows(case),
         modal=modal,
         simulation=case_result.results.get("simulate"),
