@@ -220,3 +220,45 @@ def test_npz_reads_like_mat(tmp_path):
     b = read_measurement(tmp_path / "emps.npz", [Source("x", "qm")])
     np.testing.assert_array_equal(a.signals["x"], b.signals["x"])
     np.testing.assert_array_equal(a.time, b.time)
+
+
+# ------------------------------------------------------------------ MDF4 (asammdf, in the test extra)
+def test_mdf4_channels_with_units(tmp_path):
+    """An MDF4 file (written here with asammdf) holding the EMPS record's qm in mm."""
+    asammdf = pytest.importorskip("asammdf", reason="MDF4 is an optional extra: pip install 'mechsim[mdf]'")
+    data = scipy.io.loadmat(EMPS)
+    t, qm = data["t"].ravel()[:500], data["qm"].ravel()[:500]
+    mdf = asammdf.MDF(version="4.10")
+    mdf.append([asammdf.Signal(qm * 1000, t, name="position", unit="mm")])
+    path = tmp_path / "emps_head_in_mm.mf4"
+    mdf.save(path, overwrite=True)
+    m = read_measurement(path, [Source("x", "position")])
+    np.testing.assert_allclose(m.signals["x"], qm, rtol=1e-15, atol=1e-18)
+    assert m.unit("x") == "m" and m.time[0] == 0.0
+
+
+def test_mf4_can_bus_log_decodes_with_the_database(tmp_path):
+    pytest.importorskip("asammdf", reason="MF4 CAN logs need asammdf: pip install 'mechsim[mdf]'")
+    import can
+
+    frames = list(can.ASCReader(str(CASES / "data" / "emps_reencoded_from_measurements.asc")))[:400]
+    path = tmp_path / "emps_head_can.mf4"
+    with can.MF4Writer(str(path)) as writer:
+        for frame in frames:
+            writer.on_message_received(frame)
+    m = read_measurement(path, [Source("x", "EMPS_FEEDBACK.position")], database=CASES / "data" / "emps_drive.dbc")
+    assert m.frames == 400
+    np.testing.assert_array_equal(m.signals["x"], scipy.io.loadmat(EMPS)["qm"].ravel()[:200])
+
+
+def test_python_can_csv_log_is_a_can_log_when_a_database_is_given(tmp_path):
+    import can
+
+    frames = list(can.ASCReader(str(CASES / "data" / "emps_reencoded_from_measurements.asc")))[:100]
+    path = tmp_path / "emps_head_can.csv"
+    with can.CSVWriter(str(path)) as writer:
+        for frame in frames:
+            writer.on_message_received(frame)
+    m = read_measurement(path, [Source("x", "EMPS_FEEDBACK.position"), Source("v", "EMPS_COMMAND.vir")],
+                         database=CASES / "data" / "emps_drive.dbc")
+    np.testing.assert_array_equal(m.signals["x"], scipy.io.loadmat(EMPS)["qm"].ravel()[:50])
