@@ -560,6 +560,23 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
     phireq = np.empty(max(n_el, 1))
     mask = np.zeros(max(n_el, 1), dtype=np.int64)
     events = 0
+    # tick counters instead of seven k % n per tick (integer divisions): measured 217 -> 204 ns
+    # a tick on the 5M4S loop
+    n_pos = ip[I_N_POS]
+    n_spd = ip[I_N_SPD]
+    n_cur = ip[I_N_CUR]
+    slots = delay + 1
+    phase_pos = k_start % n_pos
+    phase_spd = k_start % n_spd
+    phase_cur = k_start % n_cur
+    phase_rec = k_start % rec_every
+    r_i = k_start // rec_every
+    slot = k_start % slots
+    control = ip[I_CONTROL]
+    has_pos = ip[I_HAS_POS]
+    has_cur = ip[I_HAS_CUR]
+    n_total = ip[I_N_TOTAL]
+    use_zoh = ip[I_USE_ZOH]
     for k in range(k_start, k_stop):
         # ---- limits of the command (static, or the back-EMF limit of a synchronous motor)
         hi = fp[F_CMD_MAX]
@@ -570,8 +587,8 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
                 hi = min(fp[F_CMD_MAX], max(0.0, (fp[F_U] - fp[F_KE] * omega) / fp[F_R]))
                 lo = -min(fp[F_CMD_MAX], max(0.0, (fp[F_U] + fp[F_KE] * omega) / fp[F_R]))
         # ---- controller
-        if ip[I_CONTROL] == 1:
-            if ip[I_HAS_POS] == 1 and k % ip[I_N_POS] == 0:
+        if control == 1:
+            if has_pos == 1 and phase_pos == 0:
                 y = _quantize(_sdot(rows_i, rows_v, rows_n, 0, x), fp[F_RES])
                 cs[S_YPOS] = y
                 vset = fp[F_KV] * (ref[k, 0] - y) + fp[F_KFFV] * ref[k, 1]
@@ -580,7 +597,7 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
                 elif vset < -fp[F_VMAX]:
                     vset = -fp[F_VMAX]
                 cs[S_VSET] = vset
-            if k % ip[I_N_SPD] == 0:
+            if phase_spd == 0:
                 mode_speed = ip[I_SPEED_MODE]
                 if mode_speed == 0:
                     vm = _sdot(rows_i, rows_v, rows_n, 1, x)
@@ -619,7 +636,7 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
                     windup = ip[I_AW] == 1 and ((u > limit_hi and e > 0.0) or (u < limit_lo and e < 0.0))
                     if not windup:
                         cs[S_I] += fp[F_KI_STEP] * e
-            if ip[I_HAS_CUR] == 1 and k % ip[I_N_CUR] == 0:
+            if has_cur == 1 and phase_cur == 0:
                 im = _sdot(rows_i, rows_v, rows_n, 2, x)
                 ei = cs[S_ISET] - im
                 uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k]
@@ -633,8 +650,11 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
             cs[S_CMD_RAW] = u
             cs[S_CMD] = min(max(u, lo), hi)
         # ---- computation delay: the command computed now is applied `delay` ticks later
-        dbuf[k % (delay + 1)] = cs[S_CMD]
-        applied = dbuf[(k + 1) % (delay + 1)]  # written `delay` ticks ago: (k - delay) mod (delay + 1)
+        dbuf[slot] = cs[S_CMD]
+        slot += 1
+        if slot == slots:
+            slot = 0
+        applied = dbuf[slot]  # written `delay` ticks ago: slot (k + 1) mod (delay + 1) = (k - delay) mod (delay + 1)
         w[0] = applied
         for i in range(1, n_w):
             w[i] = dist[k, i - 1]
@@ -653,8 +673,7 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
                 switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
                 events += 1
         # ---- record the state at t_k with what is applied over [t_k, t_k+1)
-        if k % rec_every == 0:
-            r_i = k // rec_every
+        if phase_rec == 0:
             for i in range(n):
                 x_rec[r_i, i] = x[i]
             for i in range(n_w):
@@ -672,10 +691,23 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
             c_rec[r_i, 8] = applied
             c_rec[r_i, 9] = cs[S_ISET]
             c_rec[r_i, 10] = _sdot(rows_i, rows_v, rows_n, 2, x)
-        if k == ip[I_N_TOTAL]:
+            r_i += 1
+        if k == n_total:
             break
+        phase_pos += 1
+        if phase_pos == n_pos:
+            phase_pos = 0
+        phase_spd += 1
+        if phase_spd == n_spd:
+            phase_spd = 0
+        phase_cur += 1
+        if phase_cur == n_cur:
+            phase_cur = 0
+        phase_rec += 1
+        if phase_rec == rec_every:
+            phase_rec = 0
         # ---- plant over one sample
-        if ip[I_USE_ZOH] == 1:
+        if use_zoh == 1:
             m = 0
             for j in range(n_el):
                 m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
