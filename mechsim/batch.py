@@ -17,8 +17,8 @@ import re
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -27,6 +27,12 @@ from .errors import EXIT_ANALYSIS_FAILED, EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXI
 #: status of a case -> exit-code severity
 SEVERITY = {"passed": EXIT_OK, "failed": EXIT_CHECK_FAILED, "bad input": EXIT_BAD_INPUT, "crashed": EXIT_ANALYSIS_FAILED}
 CASE_SUFFIXES = (".yaml", ".yml")
+
+
+def summary_checks(summary: dict | None) -> list[dict]:
+    """Acceptance checks as a case's summary.json has them: signal, metric, value, limit, passed."""
+    return [{"signal": signal, **check} for signal, entry in ((summary or {}).get("comparison") or {}).items()
+            for check in entry.get("checks", ())]
 
 
 @dataclass(frozen=True)
@@ -45,12 +51,7 @@ class CaseOutcome:
 
     @property
     def checks(self) -> list[dict]:
-        """Acceptance checks as written in the case's summary: signal, metric, value, limit, passed."""
-        out = []
-        for signal, entry in ((self.summary or {}).get("comparison") or {}).items():
-            for check in entry.get("checks", ()):
-                out.append({"signal": signal, **check})
-        return out
+        return summary_checks(self.summary)
 
     def to_dict(self, root: Path) -> dict:
         report = None
@@ -69,7 +70,10 @@ class BatchResult:
     wall_time_s: float
     jobs: int
     timeout_s: float | None
-    counts: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def counts(self) -> dict[str, int]:
+        return {status: sum(o.status == status for o in self.outcomes) for status in SEVERITY}
 
     @property
     def exit_code(self) -> int:
@@ -81,7 +85,7 @@ class BatchResult:
 
     def to_dict(self) -> dict:
         return {"status": self.status, "exit_code": self.exit_code, "wall_time_s": self.wall_time_s, "jobs": self.jobs,
-                "timeout_s": self.timeout_s, "counts": {s: sum(o.status == s for o in self.outcomes) for s in SEVERITY},
+                "timeout_s": self.timeout_s, "counts": self.counts,
                 "cases": [o.to_dict(self.output_dir) for o in self.outcomes]}
 
 
@@ -170,7 +174,7 @@ def run_one(file: Path, name: str, output_dir: Path, *, timeout: float | None, p
     message = ""
     if status == "failed":
         message = "; ".join(f"{c['signal']}: {c['metric']} = {c['value']:.6g} (limit {c['relation']} {c['limit']:.6g})"
-                            for c in CaseOutcome(file, name, status, code, elapsed, target, summary).checks if not c["passed"])
+                            for c in summary_checks(summary) if not c["passed"])
     elif status != "passed":
         message = _last_error(completed.stderr) or f"exit code {code}"
         if code < 0:
@@ -185,17 +189,12 @@ def run_batch(files: list[Path], output_dir: Path, *, jobs: int = 1, timeout: fl
     """Run every case (``jobs`` at a time); outcomes in the order of ``files``."""
     names = output_names(files)
     start = time.perf_counter()
-    done = 0
-
-    def task(item: tuple[Path, str]) -> CaseOutcome:
-        nonlocal done
-        outcome = run_one(item[0], item[1], output_dir, timeout=timeout, pdf=pdf)
-        done += 1  # only read for the progress line; the GIL makes the increment safe enough for that
-        if progress:
-            extra = f": {outcome.message.splitlines()[0]}" if outcome.message else ""
-            progress(f"[{done}/{len(files)}] {item[1]}: {outcome.status} ({outcome.wall_time_s:.1f} s){extra}")
-        return outcome
-
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        outcomes = tuple(pool.map(task, zip(files, names)))
+        futures = {pool.submit(run_one, file, name, output_dir, timeout=timeout, pdf=pdf): name for file, name in zip(files, names)}
+        for done, future in enumerate(as_completed(futures), start=1):  # progress in finishing order
+            outcome = future.result()
+            if progress:
+                extra = f": {outcome.message.splitlines()[0]}" if outcome.message else ""
+                progress(f"[{done}/{len(files)}] {outcome.name}: {outcome.status} ({outcome.wall_time_s:.1f} s){extra}")
+        outcomes = tuple(future.result() for future in futures)  # in the order of files
     return BatchResult(outcomes, output_dir, time.perf_counter() - start, jobs, timeout)

@@ -399,15 +399,23 @@ def advance_rk4(x, w, mode, span, nsub, a, b, el_kind, el_pos, el_vel, el_inj, e
         _rk4(x, w, mode, hi, a, b, el_kind, el_pos, el_vel, el_inj, el_par, xn, k1, k2, k3, k4, tmp, phireq)
         x[:] = xn
         t += hi
-        violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
-        switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
-        events += 1
-        if events % ZENO_EVENTS == 0:  # many stick/slip decisions within one sample: friction chatter
-            _lock_chattering(x, mode, mask, el_kind, el_vel, el_inj, stats)
-        if events > 1000:
+        events = _take_event(x, w, mode, events, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask, stats)
+        if events < 0:
             return -1
     _unlock(mode)
     return events
+
+
+@_jit
+def _take_event(x, w, mode, events, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask, stats):
+    """Switch the elements whose guards x violates; the event count after it, -1 when the modes
+    chatter (more than 1000 events in one sample). Shared by the exact and the RK4 paths."""
+    violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
+    switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+    events += 1
+    if events % ZENO_EVENTS == 0:  # many stick/slip decisions within one sample: friction chatter
+        _lock_chattering(x, mode, mask, el_kind, el_vel, el_inj, stats)
+    return -1 if events > 1000 else events
 
 
 @_jit
@@ -530,12 +538,8 @@ def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_
         for i in range(n):
             x[i] = cand[i]
         remaining -= done + 1
-        violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
-        switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
-        events += 1
-        if events % ZENO_EVENTS == 0:  # many stick/slip decisions within one sample: friction chatter
-            _lock_chattering(x, mode, mask, el_kind, el_vel, el_inj, stats)
-        if events > 1000:
+        events = _take_event(x, w, mode, events, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask, stats)
+        if events < 0:
             return -1
     _unlock(mode)
     return events

@@ -263,7 +263,6 @@ class SignalComparison:
     checks: tuple[Check, ...] = ()
     tube_lower: np.ndarray | None = None
     tube_upper: np.ndarray | None = None
-    description: str = ""
 
     @property
     def residual(self) -> np.ndarray:
@@ -331,10 +330,8 @@ class ComparisonResult:
         import pandas as pd
 
         first = next(iter(self.signals.values()))
-        data = {"time [s]": first.time}
+        data = {"time [s]": first.time}  # one grid per comparison: every signal has these times
         for s in self.signals.values():
-            if s.time.shape != first.time.shape or not np.array_equal(s.time, first.time):
-                raise AnalysisError("signals are on different time bases")  # cannot happen: one grid per comparison
             data[f"{s.name} measured [{s.unit}]"] = s.measured
             data[f"{s.name} simulated [{s.unit}]"] = s.simulated
             data[f"{s.name} residual [{s.unit}]"] = s.residual

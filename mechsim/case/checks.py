@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..io.measurements import CAN_LOG_SUFFIXES, MEASUREMENT_SUFFIXES
 from ..units import check_dimension
 from .fields import Context
 from .schema import GROUND, CaseSpec, LumpedModelSpec
@@ -43,10 +44,6 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
     _check_analyses(spec, ctx, base_dir)
     _check_reduce(spec, ctx)
     _check_measurement(spec, ctx, base_dir)
-
-
-MEASUREMENT_SUFFIXES = (".csv", ".txt", ".mat", ".npz", ".asc", ".blf", ".trc", ".log", ".mf4")
-CAN_LOG_SUFFIXES = (".asc", ".blf", ".trc", ".log")
 
 
 def _check_measurement(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:

@@ -47,6 +47,6 @@ def batch(paths: tuple[Path, ...], output_dir: Path, junit_file: Path | None, jo
         write_text_atomic(junit_file, junit_xml(result))
         junit_name = junit_file.name
     write_text_atomic(output_dir / "index.html", render_index(result, junit_name))
-    counts = result.to_dict()["counts"]
+    counts = result.counts
     click.echo(f"batch: {result.status}: " + ", ".join(f"{n} {s}" for s, n in counts.items() if n) + f"  index: {output_dir / 'index.html'}")
     sys.exit(result.exit_code)

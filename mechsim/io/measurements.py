@@ -27,8 +27,10 @@ import numpy as np
 from ..errors import DataError
 from ..units import Dimension, UnitError, format_dimension, unit_factor
 
-CAN_SUFFIXES = {".asc", ".blf", ".trc", ".log", ".mf4"}
-TABLE_SUFFIXES = {".csv", ".txt", ".mat", ".npz"}
+TABLE_SUFFIXES = (".csv", ".txt", ".mat", ".npz")
+CAN_LOG_SUFFIXES = (".asc", ".blf", ".trc", ".log")  # always CAN: decoded with a database or PDO mapping
+CAN_SUFFIXES = CAN_LOG_SUFFIXES + (".mf4",)  # .mf4 holds CAN frames or measurement channels
+MEASUREMENT_SUFFIXES = TABLE_SUFFIXES + CAN_SUFFIXES
 
 
 @dataclass(frozen=True)
@@ -539,4 +541,4 @@ def read_measurement(path: str | Path, sources: list[Source], *, database: str |
                                     merge=merge)
     if suffix in TABLE_SUFFIXES:
         return read_table_measurement(path, sources, time=time, separator=separator, decimal=decimal, allow_gaps=allow_gaps)
-    raise DataError(path, f"unsupported measurement file type {suffix!r} (.csv .mat .npz .asc .blf .trc .log .mf4)")
+    raise DataError(path, f"unsupported measurement file type {suffix!r} ({' '.join(MEASUREMENT_SUFFIXES)})")

@@ -61,6 +61,11 @@ def _environment():
     return env
 
 
+def _css() -> str:
+    """The report stylesheet, inlined into every page (self-contained HTML)."""
+    return (templates_dir() / "report.css").read_text(encoding="utf-8")
+
+
 def format_number(value, digits: int = 5) -> str:
     """Engineering number formatting for tables: 5 significant digits, '-' for missing."""
     if value is None:
@@ -129,12 +134,10 @@ def render_html(case_result, figures: dict[str, str]) -> str:
     from .. import __version__
 
     case = case_result.case
-    env = _environment()
-    css = (templates_dir() / "report.css").read_text(encoding="utf-8")
-    template = env.get_template("report.html.j2")
+    template = _environment().get_template("report.html.j2")
     modal = case_result.results.get("modal")
     return template.render(
-        css=css,
+        css=_css(),
         case=case,
         version=__version__,
         date=report_date(),
@@ -230,6 +233,4 @@ def render_index(batch, junit_name: str | None = None) -> str:
     """HTML table of a batch of cases: status, key metrics, links to each report."""
     from .. import __version__
 
-    env = _environment()
-    css = (templates_dir() / "report.css").read_text(encoding="utf-8")
-    return env.get_template("index.html.j2").render(css=css, batch=batch, version=__version__, date=report_date(), junit=junit_name)
+    return _environment().get_template("index.html.j2").render(css=_css(), batch=batch, version=__version__, date=report_date(), junit=junit_name)
