@@ -95,13 +95,15 @@ class Loop:
 
 def time_mechsim(loop: Loop, repeat: int):
     _kernel.ensure_loaded()
-    best, result = np.inf, None
+    best, result = None, None
     for _ in range(repeat):
-        result = simulate(loop.plant, loop.controller, duration=loop.duration, reference=loop.reference,
-                          disturbances=loop.disturbances, x0=loop.x0)
-        best = min(best, result.wall_time_s)
+        run = simulate(loop.plant, loop.controller, duration=loop.duration, reference=loop.reference,
+                       disturbances=loop.disturbances, x0=loop.x0)
+        if best is None or run.wall_time_s < best.wall_time_s:
+            best = run
+        result = run
     position = result[loop.controller.position.output]
-    return best, position, result
+    return best.wall_time_s, position, best
 
 
 def time_naive_solve_ivp(loop: Loop):
@@ -172,7 +174,7 @@ def time_python_control(loop: Loop):
     return time.perf_counter() - start, np.asarray(response.outputs).ravel()
 
 
-def compare(name: str, case: Path, repeat: int) -> None:
+def compare(name: str, case: Path, repeat: int, target: float) -> None:
     loop = Loop(case)
     print(f"\n{name}: {loop.duration:g} s at {1 / loop.h:g} Hz ({loop.n} samples), {loop.plant.order} states, "
           f"{len(loop.plant.elements)} non-linear element(s)")
@@ -189,6 +191,12 @@ def compare(name: str, case: Path, repeat: int) -> None:
         print(f"  {label:<40} {wall:10.4f} {loop.duration / wall:17.1f} {wall / t_ms:10.1f} {diff:20.2e}")
     print(f"  mechsim: {result.method}; {result.events} events; post-processing (named signals) "
           f"{result.postprocessing_time_s:.4f} s, not in wall time")
+    loop_s = result.integration_time_s
+    print(f"  mechsim wall time = setup {t_ms - loop_s:.4f} s (reference on the grid, hold tables, guard rows) "
+          f"+ compiled loop {loop_s:.4f} s ({loop_s / loop.n * 1e9:.0f} ns a sample; the loop alone runs at "
+          f"{loop.duration / loop_s:.0f} x real time)")
+    verdict = "met" if loop.duration / t_ms >= target else "NOT met"
+    print(f"  target: real-time factor >= {target:g} (whole wall time): {loop.duration / t_ms:.0f}, {verdict}")
 
 
 def time_command(args: list[str], repeat: int) -> float:
@@ -205,8 +213,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skip-commands", action="store_true", help="skip the whole-command comparison")
     args = parser.parse_args()
-    compare("SICOMAT 5M4S axis", ROOT / "cases" / "sicomat_5m4s_axis.yaml", args.repeat)
-    compare("EMPS", ROOT / "cases" / "emps.yaml", args.repeat)
+    compare("SICOMAT 5M4S axis", ROOT / "cases" / "sicomat_5m4s_axis.yaml", args.repeat, 1000)
+    compare("EMPS", ROOT / "cases" / "emps.yaml", args.repeat, 2000)
     if not args.skip_commands:
         mechsim = [sys.executable, "-m", "mechsim", "-q", "simulate", "cases/emps.yaml"]
         naive = [sys.executable, "benchmarks/emps_naive_solve_ivp.py"]

@@ -8,10 +8,12 @@ defined by the index constants below and filled by :mod:`mechsim.analysis.simula
 Plant propagation over one sample of length h with the command held (zero-order hold):
 
 * exact: ``x+ = Phi_m x + Gamma_m w + gamma_m`` for the current mode m of the piecewise-linear
-  elements; if any element's guard is violated at the end of the sample (a velocity reversed, a
-  backlash contact closed or opened, a stuck contact broke away), the sample is redone with
-  RK4 sub-steps and the event located by bisection, the mode switched there, and the rest of
-  the sample integrated in the new mode;
+  elements (tables from :mod:`mechsim.analysis._discrete`). :func:`_ticks` runs samples while
+  every guard row of the mode holds at the end of the sample; when one does not (a velocity
+  reversed, a backlash contact closed or opened, a stuck contact broke away), :func:`run_loop`
+  redoes that sample with :func:`advance_exact`: the event is located by bisection on the exact
+  solution, the mode switched there and the rest of the sample propagated in the new mode (or,
+  for plants with too many modes for the per-level tables, with RK4 sub-steps and bisection);
 * RK4: always sub-steps (plants with smooth non-linear elements), with the same event logic.
 """
 
@@ -43,9 +45,9 @@ COULOMB, BACKLASH, END_STOP, POWER_DAMPER, COMMUTATION = 0, 1, 2, 3, 4
 # saturated at the limit, for the rest of that sample: LOCKED. Counted and reported.
 LOCKED = 3
 ZENO_EVENTS = 8
-# A stuck contact breaks away when the holding force exceeds the static friction by this factor:
+# A stuck contact breaks away when the holding force exceeds the static friction by HOLD_MARGIN:
 # decisions at the limit then agree whatever path of rounding computed the state (~1e-15).
-HOLD_MARGIN = 1.0 + 1e-9
+from ._discrete import HOLD_MARGIN  # noqa: E402
 
 # integer parameters
 I_CONTROL, I_HAS_POS, I_N_POS, I_N_SPD, I_SPEED_MODE, I_STRUCT, I_AW, I_HAS_CUR, I_N_CUR = range(9)
@@ -67,14 +69,6 @@ N_INTERNAL = len(INTERNAL_NAMES)
 
 
 @_inline
-def _dot(row, x):
-    total = 0.0
-    for i in range(x.shape[0]):
-        total += row[i] * x[i]
-    return total
-
-
-@_inline
 def _dot_rows(m1, i, m2, j):
     """m1[i] @ m2[j] without views."""
     total = 0.0
@@ -90,22 +84,6 @@ def _dot_row(matrix, j, x):
     for i in range(x.shape[0]):
         total += matrix[j, i] * x[i]
     return total
-
-
-@_inline
-def _sdot(idx, val, cnt, j, x):
-    """Sparse row j @ x: measurement and guard rows have one or two non-zeros."""
-    total = 0.0
-    for p in range(cnt[j]):
-        total += val[j, p] * x[idx[j, p]]
-    return total
-
-
-@_inline
-def _quantize(value, resolution):
-    if resolution > 0.0:
-        return math.floor(value / resolution + 0.5) * resolution
-    return value
 
 
 @_inline
@@ -198,9 +176,9 @@ def rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq):
 
 @_inline
 def quick_check_sparse(x, mode, el_kind, el_par, sp_i, sp_v, sp_n):
-    """:func:`quick_check` with the element rows in sparse form: row 2j is element j's position
-    row, row 2j+1 its rate row. Written without helper calls so LLVM inlines it into the loop
-    (a call that stays a call costs reference counting of its array arguments, ~50 ns)."""
+    """0: every element consistent with its mode; 1: some guard violated; 2: only a stuck
+    contact's holding force remains to be checked (:func:`hold_check`). Row 2j of the sparse
+    rows is element j's position row, row 2j+1 its rate row."""
     result = 0
     for j in range(el_kind.shape[0]):
         kind = el_kind[j]
@@ -229,35 +207,6 @@ def quick_check_sparse(x, mode, el_kind, el_par, sp_i, sp_v, sp_n):
                     return 1
                 if (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
                     return 1
-    return result
-
-
-@_inline
-def quick_check(x, mode, el_kind, el_pos, el_vel, el_par):
-    """0: every element consistent with its mode; 1: some guard violated; 2: only a stuck
-    contact's holding force remains to be checked (needs the full right-hand side)."""
-    result = 0
-    for j in range(el_kind.shape[0]):
-        kind = el_kind[j]
-        code = mode[j]
-        if kind == COULOMB:
-            if code == 0:
-                result = 2
-            elif code != LOCKED:
-                r = _dot_row(el_vel, j, x)
-                if (code == 1 and r < 0.0) or (code == 2 and r > 0.0):
-                    return 1
-        elif kind == BACKLASH:
-            s = _dot_row(el_pos, j, x)
-            half = el_par[j, 2]
-            if (code == 0 and abs(s) > half) or (code == 1 and s < half) or (code == 2 and s > -half):
-                return 1
-        elif kind == END_STOP:
-            s = _dot_row(el_pos, j, x)
-            if code == 0 and (s > el_par[j, 3] or s < el_par[j, 2]):
-                return 1
-            if (code == 1 and s < el_par[j, 3]) or (code == 2 and s > el_par[j, 2]):
-                return 1
     return result
 
 
@@ -545,27 +494,105 @@ def advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_
     return events
 
 
+@_inline
+def _mode_index(mode, radix):
+    m = 0
+    for j in range(mode.shape[0]):
+        m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
+    return m
+
+
 @_jit
-def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, rows_n, ref, dist, cmd_off,
-             a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n, radix, phib, gamb, gmcb, phit, gamt, holdb,
-             x_rec, w_rec, m_rec, c_rec, stats):
-    """Advance the closed loop over ticks k_start .. k_stop-1 (controller, record, plant), recording
-    every ``ip[I_REC_EVERY]`` ticks; tick ``ip[I_N_TOTAL]`` (the end) is recorded, not propagated.
-    Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
-    n = x.shape[0]
-    n_w = b.shape[1]
+def _break_away(xw, n, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, known):
+    """The inputs jumped at a sample instant and a stuck contact may not hold them: switch now.
+    ``known``: the caller's guard rows already found it cannot; the modes are settled then even
+    if the right-hand side, rounded differently, puts the holding force exactly at the limit."""
+    x = xw[:n]
+    w = xw[n:]
     n_el = el_kind.shape[0]
-    h = fp[F_H]
-    delay = ip[I_DELAY]
-    rec_every = ip[I_REC_EVERY]
-    w = np.zeros(n_w)
-    xn = np.empty(n)
     f = np.empty(n)
     phireq = np.empty(max(n_el, 1))
     mask = np.zeros(max(n_el, 1), dtype=np.int64)
+    if violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask) or known:
+        switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+        return 1
+    return 0
+
+
+# what ended a stretch of fast ticks (see _ticks)
+TICKS_DONE, TICKS_BREAK_AWAY, TICKS_EVENT, TICKS_NOT_FINITE = 0, 1, 2, 3
+
+
+@_jit
+def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+             a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n, radix, phib, gamb, gmcb, holdb,
+             step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
+             x_rec, w_rec, m_rec, c_rec, stats):
+    """Advance the closed loop over ticks k_start .. k_stop-1 (controller, record, plant), recording
+    every ``ip[I_REC_EVERY]`` ticks; tick ``ip[I_N_TOTAL]`` (the end) is recorded, not propagated.
+
+    ``xw = [x, w]``: the plant state followed by the inputs held over the sample, so that one
+    table ``step_t[m]`` (``[Phi_m, Gamma_m]`` transposed) propagates both and the guard rows of
+    mode m read both. The ticks themselves run in :func:`_ticks`, which contains no calls; it
+    stops for the rare work (mode events, a contact breaking away) done here.
+    Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
+    n = x_rec.shape[1]
+    use_zoh = ip[I_USE_ZOH]
     events = 0
-    # tick counters instead of seven k % n per tick (integer divisions): measured 217 -> 204 ns
-    # a tick on the 5M4S loop
+    k = k_start
+    resume = 0
+    while k < k_stop:
+        m = _mode_index(mode, radix) if use_zoh == 1 else 0
+        why, k = _ticks(k, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+                        el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
+                        x_rec, w_rec, m_rec, c_rec)
+        resume = 0
+        if why == TICKS_DONE:
+            break
+        if why == TICKS_NOT_FINITE:
+            return events, 2, k
+        if why == TICKS_BREAK_AWAY:  # tick k stopped after its controller: settle the modes, then go on
+            events += _break_away(xw, n, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, use_zoh == 1)
+            resume = 1
+            continue
+        # TICKS_EVENT: tick k is recorded; its sample crosses a guard (or is always integrated)
+        x = xw[:n]
+        w = xw[n:]
+        if use_zoh == 1 and ip[I_EXACT_EVENTS] == 1:
+            stats[1] += 1
+            count = advance_exact(x, w, mode, ip[I_LEVELS], a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v,
+                                  el_n, radix, phib, gamb, gmcb, holdb, stats)
+        else:
+            count = advance_rk4(x, w, mode, fp[F_H], ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par, stats)
+        if count < 0:
+            return events, 1, k
+        events += count
+        total = 0.0
+        for i in range(n):
+            total += x[i]
+        if not math.isfinite(total):
+            return events, 2, k
+        k += 1
+    return events, 0, k_stop
+
+
+@_jit
+def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+           el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n, x_rec, w_rec, m_rec, c_rec):
+    """Ticks k_start .. k_stop-1 while nothing happens: (why it stopped, at which tick).
+
+    No calls in here, not even to helpers that are never reached: numba keeps every array of a
+    possible call alive around it, and a single such call site measured +18 ns a tick. With
+    ``resume`` the first tick skips its controller (already done before a break-away)."""
+    n = x_rec.shape[1]
+    n_w = xw.shape[0] - n
+    n_q = n + n_w
+    n_q4 = n_q - n_q % 4
+    n_el = el_kind.shape[0]
+    delay = ip[I_DELAY]
+    rec_every = ip[I_REC_EVERY]
+    xn = np.empty(n_q)
+    # tick counters instead of k % n per tick (integer divisions)
     n_pos = ip[I_N_POS]
     n_spd = ip[I_N_SPD]
     n_cur = ip[I_N_CUR]
@@ -574,114 +601,144 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
     phase_spd = k_start % n_spd
     phase_cur = k_start % n_cur
     phase_rec = k_start % rec_every
-    r_i = k_start // rec_every
+    r_i = (k_start + rec_every - 1) // rec_every  # records so far: ticks 0, R, 2R, .. before k_start
     slot = k_start % slots
     control = ip[I_CONTROL]
     has_pos = ip[I_HAS_POS]
     has_cur = ip[I_HAS_CUR]
     n_total = ip[I_N_TOTAL]
     use_zoh = ip[I_USE_ZOH]
+    limit_kind = ip[I_LIMIT_KIND]
+    speed_mode = ip[I_SPEED_MODE]
+    structure = ip[I_STRUCT]
+    anti_windup = ip[I_AW]
+    cmd_max = fp[F_CMD_MAX]
+    resolution = fp[F_RES]
+    inv_res = 1.0 / resolution if resolution > 0.0 else 0.0
+    kv = fp[F_KV]
+    kffv = fp[F_KFFV]
+    kffa = fp[F_KFFA]
+    vmax = fp[F_VMAX]
+    kp = fp[F_KP]
+    ki_step = fp[F_KI_STEP]
+    per_t_spd = 1.0 / fp[F_T_SPD] if fp[F_T_SPD] > 0.0 else 0.0
     for k in range(k_start, k_stop):
-        # ---- limits of the command (static, or the back-EMF limit of a synchronous motor)
-        hi = fp[F_CMD_MAX]
-        lo = -hi
-        if ip[I_LIMIT_KIND] == 2:
-            omega = _sdot(rows_i, rows_v, rows_n, 3, x)
-            if fp[F_R] > 0.0:
-                hi = min(fp[F_CMD_MAX], max(0.0, (fp[F_U] - fp[F_KE] * omega) / fp[F_R]))
-                lo = -min(fp[F_CMD_MAX], max(0.0, (fp[F_U] + fp[F_KE] * omega) / fp[F_R]))
-        # ---- controller
-        if control == 1:
-            if has_pos == 1 and phase_pos == 0:
-                y = _quantize(_sdot(rows_i, rows_v, rows_n, 0, x), fp[F_RES])
-                cs[S_YPOS] = y
-                vset = fp[F_KV] * (ref[k, 0] - y) + fp[F_KFFV] * ref[k, 1]
-                if vset > fp[F_VMAX]:
-                    vset = fp[F_VMAX]
-                elif vset < -fp[F_VMAX]:
-                    vset = -fp[F_VMAX]
-                cs[S_VSET] = vset
-            if phase_spd == 0:
-                mode_speed = ip[I_SPEED_MODE]
-                if mode_speed == 0:
-                    vm = _sdot(rows_i, rows_v, rows_n, 1, x)
-                else:
-                    yq = _quantize(_sdot(rows_i, rows_v, rows_n, 1, x), fp[F_RES])
-                    if mode_speed == 1:
-                        vm = (yq - cs[S_Y1]) / fp[F_T_SPD]
-                    else:
-                        vm = (yq - cs[S_Y2]) / (2.0 * fp[F_T_SPD])
-                    cs[S_Y2] = cs[S_Y1]
-                    cs[S_Y1] = yq
-                cs[S_VMEAS] = vm
-                vset = cs[S_VSET] if ip[I_HAS_POS] == 1 else ref[k, 0]
-                e = vset - vm
-                cs[S_VERR] = e
-                structure = ip[I_STRUCT]
-                if structure == 0:
-                    u = fp[F_KP] * e
-                elif structure == 1:
-                    u = fp[F_KP] * e + cs[S_I]
-                else:
-                    u = cs[S_I] - fp[F_KP] * vm
-                if ip[I_HAS_POS] == 1:
-                    u += fp[F_KFFA] * ref[k, 2]
-                if ip[I_HAS_CUR] == 1:
-                    limit_hi = fp[F_IMAX]
-                    limit_lo = -fp[F_IMAX]
-                    cs[S_ISET] = min(max(u, limit_lo), limit_hi)
-                else:
-                    u += cmd_off[k]
-                    limit_hi = hi
-                    limit_lo = lo
-                    cs[S_CMD_RAW] = u
-                    cs[S_CMD] = min(max(u, lo), hi)
-                if structure != 0:
-                    windup = ip[I_AW] == 1 and ((u > limit_hi and e > 0.0) or (u < limit_lo and e < 0.0))
-                    if not windup:
-                        cs[S_I] += fp[F_KI_STEP] * e
-            if has_cur == 1 and phase_cur == 0:
-                im = _sdot(rows_i, rows_v, rows_n, 2, x)
-                ei = cs[S_ISET] - im
-                uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k]
-                cs[S_CMD_RAW] = uv
-                cs[S_CMD] = min(max(uv, lo), hi)
-                windup = (uv > hi and ei > 0.0) or (uv < lo and ei < 0.0)
-                if not windup:
-                    cs[S_IC] += fp[F_KIC_STEP] * ei
+        if resume == 1 and k == k_start:
+            applied = xw[n]
+            slot += 1
+            if slot == slots:
+                slot = 0
         else:
-            u = ref[k, 0] + cmd_off[k]
-            cs[S_CMD_RAW] = u
-            cs[S_CMD] = min(max(u, lo), hi)
-        # ---- computation delay: the command computed now is applied `delay` ticks later
-        dbuf[slot] = cs[S_CMD]
-        slot += 1
-        if slot == slots:
-            slot = 0
-        applied = dbuf[slot]  # written `delay` ticks ago: slot (k + 1) mod (delay + 1) = (k - delay) mod (delay + 1)
-        w[0] = applied
-        for i in range(1, n_w):
-            w[i] = dist[k, i - 1]
-        # the inputs jump at the sample instant: a stuck contact that cannot hold the new inputs
-        # breaks away now, not one bisection unit later
-        if n_el > 0 and quick_check_sparse(x, mode, el_kind, el_par, el_i, el_v, el_n) == 2:
-            m = 0
-            for j in range(n_el):
-                m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
-            if ip[I_USE_ZOH] == 1:
-                holds = hold_check(x, w, m, mode, el_kind, el_par, holdb)
+            # ---- limits of the command (static, or the back-EMF limit of a synchronous motor)
+            hi = cmd_max
+            lo = -hi
+            if limit_kind == 2:
+                omega = 0.0
+                for p in range(rows_n[3]):
+                    omega += rows_v[3, p] * xw[rows_i[3, p]]
+                if fp[F_R] > 0.0:
+                    hi = min(cmd_max, max(0.0, (fp[F_U] - fp[F_KE] * omega) / fp[F_R]))
+                    lo = -min(cmd_max, max(0.0, (fp[F_U] + fp[F_KE] * omega) / fp[F_R]))
+            # ---- controller
+            if control == 1:
+                if has_pos == 1 and phase_pos == 0:
+                    y = 0.0
+                    for p in range(rows_n[0]):
+                        y += rows_v[0, p] * xw[rows_i[0, p]]
+                    if resolution > 0.0:
+                        y = math.floor(y * inv_res + 0.5) * resolution
+                    cs[S_YPOS] = y
+                    vset = kv * (ref[k, 0] - y) + kffv * ref[k, 1]
+                    if vset > vmax:
+                        vset = vmax
+                    elif vset < -vmax:
+                        vset = -vmax
+                    cs[S_VSET] = vset
+                if phase_spd == 0:
+                    reading = 0.0  # the speed, or the position it is derived from
+                    for p in range(rows_n[1]):
+                        reading += rows_v[1, p] * xw[rows_i[1, p]]
+                    if speed_mode == 0:
+                        vm = reading
+                    else:
+                        yq = reading
+                        if resolution > 0.0:
+                            yq = math.floor(yq * inv_res + 0.5) * resolution
+                        if speed_mode == 1:
+                            vm = (yq - cs[S_Y1]) * per_t_spd
+                        else:
+                            vm = (yq - cs[S_Y2]) * (0.5 * per_t_spd)
+                        cs[S_Y2] = cs[S_Y1]
+                        cs[S_Y1] = yq
+                    cs[S_VMEAS] = vm
+                    vset = cs[S_VSET] if has_pos == 1 else ref[k, 0]
+                    e = vset - vm
+                    cs[S_VERR] = e
+                    if structure == 0:
+                        u = kp * e
+                    elif structure == 1:
+                        u = kp * e + cs[S_I]
+                    else:
+                        u = cs[S_I] - kp * vm
+                    if has_pos == 1:
+                        u += kffa * ref[k, 2]
+                    if has_cur == 1:
+                        limit_hi = fp[F_IMAX]
+                        limit_lo = -fp[F_IMAX]
+                        cs[S_ISET] = min(max(u, limit_lo), limit_hi)
+                    else:
+                        u += cmd_off[k]
+                        limit_hi = hi
+                        limit_lo = lo
+                        cs[S_CMD_RAW] = u
+                        cs[S_CMD] = min(max(u, lo), hi)
+                    if structure != 0:
+                        windup = anti_windup == 1 and ((u > limit_hi and e > 0.0) or (u < limit_lo and e < 0.0))
+                        if not windup:
+                            cs[S_I] += ki_step * e
+                if has_cur == 1 and phase_cur == 0:
+                    im = 0.0
+                    for p in range(rows_n[2]):
+                        im += rows_v[2, p] * xw[rows_i[2, p]]
+                    ei = cs[S_ISET] - im
+                    uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k]
+                    cs[S_CMD_RAW] = uv
+                    cs[S_CMD] = min(max(uv, lo), hi)
+                    windup = (uv > hi and ei > 0.0) or (uv < lo and ei < 0.0)
+                    if not windup:
+                        cs[S_IC] += fp[F_KIC_STEP] * ei
             else:
-                holds = not violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
-            if not holds:
-                violated(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq, mask)
-                switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
-                events += 1
+                u = ref[k, 0] + cmd_off[k]
+                cs[S_CMD_RAW] = u
+                cs[S_CMD] = min(max(u, lo), hi)
+            # ---- computation delay: the command computed now is applied `delay` ticks later
+            dbuf[slot] = cs[S_CMD]
+            slot += 1
+            if slot == slots:
+                slot = 0
+            applied = dbuf[slot]  # written `delay` ticks ago: slot (k + 1) mod (delay + 1) = (k - delay) mod (delay + 1)
+            xw[n] = applied
+            for i in range(1, n_w):
+                xw[n + i] = dist[k, i - 1]
+            # the inputs jump at the sample instant: a stuck contact that cannot hold the new
+            # inputs breaks away now, not one bisection unit later
+            if use_zoh == 1:
+                for g in range(g_hold[m]):
+                    s = g_c0[m, g]
+                    for p in range(g_n[m, g]):
+                        s += g_v[m, g, p] * xw[g_i[m, g, p]]
+                    if abs(s) > g_thr[m, g]:  # holding rows are |force| <= limit rows (sign 0)
+                        return TICKS_BREAK_AWAY, k
+            else:
+                for j in range(n_el):
+                    if el_kind[j] == COULOMB and mode[j] == 0:
+                        return TICKS_BREAK_AWAY, k
         # ---- record the state at t_k with what is applied over [t_k, t_k+1)
         if phase_rec == 0:
             for i in range(n):
-                x_rec[r_i, i] = x[i]
+                x_rec[r_i, i] = xw[i]
             for i in range(n_w):
-                w_rec[r_i, i] = w[i]
+                w_rec[r_i, i] = xw[n + i]
             for j in range(n_el):
                 m_rec[r_i, j] = mode[j]
             c_rec[r_i, 0] = ref[k, 0]
@@ -694,10 +751,13 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
             c_rec[r_i, 7] = cs[S_CMD]
             c_rec[r_i, 8] = applied
             c_rec[r_i, 9] = cs[S_ISET]
-            c_rec[r_i, 10] = _sdot(rows_i, rows_v, rows_n, 2, x)
+            im = 0.0
+            for p in range(rows_n[2]):
+                im += rows_v[2, p] * xw[rows_i[2, p]]
+            c_rec[r_i, 10] = im
             r_i += 1
         if k == n_total:
-            break
+            return TICKS_DONE, k
         phase_pos += 1
         if phase_pos == n_pos:
             phase_pos = 0
@@ -710,58 +770,46 @@ def run_loop(k_start, k_stop, x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, r
         phase_rec += 1
         if phase_rec == rec_every:
             phase_rec = 0
-        # ---- plant over one sample
-        if use_zoh == 1:
-            m = 0
-            for j in range(n_el):
-                m += (0 if mode[j] == LOCKED else mode[j]) * radix[j]
-            levels = ip[I_LEVELS]
-            # 2-D views of this mode's whole-sample table: contiguous inner loops (~40 % faster)
-            p_m = phit[m]
-            g_m = gamt[m]
-            c_m = gmcb[m, levels]
+        if use_zoh == 0:
+            return TICKS_EVENT, k  # RK4 every sample, in run_loop
+        # ---- plant over one sample: xn = [Phi Gamma] [x; w] + gamma in column form, four
+        # columns a pass, so the partial sums stay in registers (measured 67 -> 50 ns a tick, n = 11)
+        for i in range(n):
+            xn[i] = step_c[m, i]
+        for q in range(0, n_q4, 4):
+            x0 = xw[q]
+            x1 = xw[q + 1]
+            x2 = xw[q + 2]
+            x3 = xw[q + 3]
             for i in range(n):
-                xn[i] = c_m[i]
-            for q in range(n):  # column form: independent updates of xn vectorise (no reduction chain)
-                xq = x[q]
-                for i in range(n):
-                    xn[i] += p_m[q, i] * xq
-            for q in range(n_w):
-                wq = w[q]
-                for i in range(n):
-                    xn[i] += g_m[q, i] * wq
-            # Written out rather than through _consistent: an inlined helper that contains a call
-            # makes numba reference-count all its array arguments on every pass (~280 ns a tick).
-            check = quick_check_sparse(xn, mode, el_kind, el_par, el_i, el_v, el_n) if n_el > 0 else 0
-            if check == 2 and hold_check(xn, w, m, mode, el_kind, el_par, holdb):
-                check = 0
-            if check == 0:
-                for i in range(n):
-                    x[i] = xn[i]
-            elif ip[I_EXACT_EVENTS] == 1:
-                stats[1] += 1
-                count = advance_exact(x, w, mode, levels, a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n,
-                                      radix, phib, gamb, gmcb, holdb, stats)
-                if count < 0:
-                    return events, 1, k
-                events += count
+                xn[i] += (step_t[m, q, i] * x0 + step_t[m, q + 1, i] * x1) + (step_t[m, q + 2, i] * x2 + step_t[m, q + 3, i] * x3)
+        for q in range(n_q4, n_q):
+            xq = xw[q]
+            for i in range(n):
+                xn[i] += step_t[m, q, i] * xq
+        for i in range(n, n_q):
+            xn[i] = xw[i]
+        # guard rows of the mode (written out: see the docstring)
+        for g in range(g_count[m]):
+            s = g_c0[m, g]
+            for p in range(g_n[m, g]):
+                s += g_v[m, g, p] * xn[g_i[m, g, p]]
+            sign = g_sign[m, g]
+            if sign > 0:
+                value = s
+            elif sign < 0:
+                value = -s
             else:
-                count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par, stats)
-                if count < 0:
-                    return events, 1, k
-                events += count
-        else:
-            count = advance_rk4(x, w, mode, h, ip[I_NSUB], a, b, el_kind, el_pos, el_vel, el_inj, el_par, stats)
-            if count < 0:
-                return events, 1, k
-            events += count
+                value = abs(s)
+            if value > g_thr[m, g]:
+                return TICKS_EVENT, k
         total = 0.0
         for i in range(n):
-            total += x[i]
+            xw[i] = xn[i]
+            total += xn[i]
         if not math.isfinite(total):  # a NaN or inf anywhere makes the sum non-finite
-            return events, 2, k
-    return events, 0, k_stop
-
+            return TICKS_NOT_FINITE, k
+    return TICKS_DONE, k_stop
 
 
 _LOADED = False
@@ -800,14 +848,83 @@ def ensure_loaded() -> float:
     fp[F_H] = 1.0
     fp[F_CMD_MAX] = fp[F_VMAX] = fp[F_IMAX] = np.inf
     z_i = np.zeros((4, n), dtype=np.int64)
-    run_loop(0, 1, x, mode, np.zeros(N_STATE), np.zeros(1), ip, fp, np.zeros((4, n)), z_i, np.zeros((4, n)),
-             np.zeros(4, dtype=np.int64), np.zeros((2, 3)),
-             np.zeros((2, 0)), np.zeros(2), a, np.zeros((n, n_w)), np.zeros(0, dtype=np.int64), np.zeros((0, n)),
-             np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)), np.zeros((0, n), dtype=np.int64), np.zeros((0, n)),
-             np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-             np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)), np.zeros((1, n, n)),
-             np.zeros((1, n_w, n)), np.zeros((1, 0, n + n_w + 1)),
+    i1 = np.zeros(1, dtype=np.int64)
+    i2 = np.zeros((1, 1), dtype=np.int64)
+    run_loop(0, 1, np.zeros(n + n_w), np.zeros(0, dtype=np.int64), np.zeros(N_STATE), np.zeros(1), ip, fp, z_i, np.zeros((4, n)),
+             np.zeros(4, dtype=np.int64), np.zeros((2, 3)), np.zeros((2, 0)), np.zeros(2), a, np.zeros((n, n_w)),
+             np.zeros(0, dtype=np.int64), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)),
+             np.zeros((0, n), dtype=np.int64), np.zeros((0, n)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+             np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)), np.zeros((1, 0, n + n_w + 1)),
+             np.zeros((1, n + n_w, n)), np.zeros((1, n)), i1, i1.copy(), i2, np.zeros((1, 1)), np.zeros((1, 1)),
+             np.zeros((1, 1, 1), dtype=np.int64), np.zeros((1, 1, 1)), i2.copy(),
              np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
              np.zeros(2, dtype=np.int64))
     _LOADED = True
     return time.perf_counter() - start
+
+
+@_jit
+def square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine):
+    """Fill the hold maps of every level from the finest, ``power[g] = expm(M_g tau_min)``.
+
+    ``M_g = [[A, B, E], [0, 0, 0]]``, so its exponential is ``[[Phi, Gamma, G], [0, I, 0]]`` and a
+    square only needs the top block rows: ``Phi^2``, ``Phi Gamma + Gamma``, ``Phi G + G``. Mode m
+    reads group ``group_of[m]`` and its affine column ``column[m]``. Squares in place of the
+    block rows of ``power`` (n x size per group)."""
+    n_groups = power.shape[0]
+    size = power.shape[2]
+    top = np.empty((n, size))
+    for level in range(levels + 1):
+        for m in range(group_of.shape[0]):
+            g = group_of[m]
+            c = column[m]
+            for i in range(n):
+                for q in range(n):
+                    phi[m, level, i, q] = power[g, i, q]
+                for q in range(n_w):
+                    gamma[m, level, i, q] = power[g, i, n + q]
+                affine[m, level, i] = power[g, i, c]
+        if level == levels:
+            break
+        for g in range(n_groups):
+            for i in range(n):
+                for q in range(size):
+                    top[i, q] = power[g, i, q] if q >= n else 0.0  # the identity block of the input columns
+                for p in range(n):
+                    coefficient = power[g, i, p]
+                    for q in range(size):
+                        top[i, q] += coefficient * power[g, p, q]
+            for i in range(n):
+                for q in range(size):
+                    power[g, i, q] = top[i, q]
+
+
+@_jit
+def taylor_top(blocks, n, terms):
+    """``expm`` of matrices whose rows below n are zero (``[[A, B, E], [0, 0, 0]] tau``), by the
+    Taylor series with ``terms`` powers; only the top n rows of the powers are non-zero."""
+    n_groups = blocks.shape[0]
+    size = blocks.shape[2]
+    out = np.zeros((n_groups, size, size))
+    term = np.empty((n, size))
+    nxt = np.empty((n, size))
+    for g in range(n_groups):
+        for i in range(size):
+            out[g, i, i] = 1.0
+        for i in range(n):
+            for q in range(size):
+                term[i, q] = blocks[g, i, q]
+                out[g, i, q] += term[i, q]
+        for k in range(2, terms + 1):
+            for i in range(n):
+                for q in range(size):
+                    nxt[i, q] = 0.0
+                for p in range(n):
+                    coefficient = term[i, p] / k
+                    for q in range(size):
+                        nxt[i, q] += coefficient * blocks[g, p, q]
+            for i in range(n):
+                for q in range(size):
+                    term[i, q] = nxt[i, q]
+                    out[g, i, q] += nxt[i, q]
+    return out

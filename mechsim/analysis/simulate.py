@@ -20,6 +20,7 @@ from ..errors import AnalysisError, ModelError
 from ..models.controller import CascadeController
 from ..models.plant import COULOMB, KIND_NAMES, MODE_NAMES, PIECEWISE_LINEAR, Plant, derivatives
 from ..models.trajectory import Constant
+from ._discrete import guard_rows, guard_rows_none, zoh_tables
 
 ZOH_MAX_MODES = 729
 OMEGA_H = 0.3  # RK4 sub-step from the fastest eigenvalue: |lambda| * h_sub <= 0.3
@@ -56,6 +57,9 @@ class SimulationResult:
     # wall_time_s covers setup (signals, exact-hold tables) and integration; naming the results
     # (body positions, accelerations, element forces) is timed apart
     postprocessing_time_s: float = 0.0
+    # the part of wall_time_s spent integrating (the compiled loop, or the variable-step solver);
+    # the rest is setup, which does not grow with the duration
+    integration_time_s: float = 0.0
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -90,6 +94,7 @@ class SimulationResult:
             "real_time_factor": self.real_time_factor,
             "jit_time_s": self.jit_time_s,
             "postprocessing_time_s": self.postprocessing_time_s,
+            "integration_time_s": self.integration_time_s,
             "steps": self.steps,
             "events": self.events,
             "method": self.method,
@@ -151,51 +156,16 @@ EVENT_LEVELS = 20  # exact event location to h / 2^20 (0.1 ns at 8 kHz)
 EXACT_EVENT_MAX_MODES = 243
 
 
-def _zoh_tables(plant: Plant, h: float, levels: int):
-    """Exact zero-order-hold tables of every mode over h / 2^(levels - i), i = 0 .. levels.
-
-    ``[Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] * tau)``. Level ``levels`` (the whole
-    sample) is computed directly; the finer levels, used only to locate events on the exact
-    solution, by squaring up from the finest one.
-    """
-    import scipy.linalg
-
-    n = plant.order
-    n_w = plant.b.shape[1]
-    modes = plant.all_modes()
-    size = n + n_w + 1
-    phib = np.empty((len(modes), levels + 1, n, n))
-    gamb = np.empty((len(modes), levels + 1, n, n_w))
-    gmcb = np.empty((len(modes), levels + 1, n))
-    holdb = np.zeros((len(modes), len(plant.elements), size))
-    aug = np.zeros((len(modes), size, size))
-    for modes_vector in modes:
-        m = plant.mode_index(modes_vector)
-        holdb[m] = plant.holding_rows(modes_vector)
-        a_m, b_m, e_m = plant.affine(modes_vector)
-        aug[m, :n, :n] = a_m
-        aug[m, :n, n: n + n_w] = b_m
-        aug[m, :n, -1] = e_m
-    # expm's own scaling and squaring, done for all levels at once: one expm per mode at the
-    # finest level, then squared up (the whole sample is the last square)
-    power = np.stack([scipy.linalg.expm(block * (h / 2.0**levels)) for block in aug])
-    for level in range(levels + 1):
-        phib[:, level], gamb[:, level], gmcb[:, level] = power[:, :n, :n], power[:, :n, n: n + n_w], power[:, :n, -1]
-        if level < levels:
-            power = power @ power  # all modes at once
-    return phib, gamb, gmcb, holdb
-
-
 def _sparse_rows(rows: np.ndarray):
     """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
-    count = np.count_nonzero(rows, axis=1).astype(np.int64)
+    nonzero = rows != 0
+    count = np.count_nonzero(nonzero, axis=1).astype(np.int64)
     width = max(1, int(count.max()) if count.size else 1)
-    idx = np.zeros((rows.shape[0], width), dtype=np.int64)
-    val = np.zeros((rows.shape[0], width))
-    for j, row in enumerate(rows):
-        nz = np.nonzero(row)[0]
-        idx[j, : nz.size] = nz
-        val[j, : nz.size] = row[nz]
+    # stable sort puts each row's non-zero columns first, in increasing order
+    order = np.argsort(~nonzero, axis=1, kind="stable")[:, :width]
+    keep = np.arange(width) < count[:, None]
+    idx = np.where(keep, order, 0).astype(np.int64)
+    val = np.where(keep, np.take_along_axis(rows, order, axis=1), 0.0)
     return idx, val, count
 
 
@@ -362,24 +332,28 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     b = np.ascontiguousarray(plant.b)
     kind, pos, vel, inj, par = _element_arrays(plant)
     levels = EVENT_LEVELS if exact_events else 0
+    n, n_w = plant.order, b.shape[1]
     if use_zoh:
-        phi, gam, gmc, hold = _zoh_tables(plant, h, levels)
-    else:
-        phi = np.zeros((1, 1, plant.order, plant.order))
-        gam = np.zeros((1, 1, plant.order, b.shape[1]))
-        gmc = np.zeros((1, 1, plant.order))
-        hold = np.zeros((1, len(plant.elements), plant.order + b.shape[1] + 1))
+        tables = zoh_tables(plant, h, levels)
+        guards = guard_rows(plant, par, tables.hold)
+        phi, gam, gmc, hold, step_t, step_c = (tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
+                                               tables.step_c)
+    else:  # RK4 every sample: the kernel reads no tables
+        phi, gam, gmc = np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n))
+        hold = np.zeros((1, len(plant.elements), n + n_w + 1))
+        step_t, step_c = np.zeros((1, n + n_w, n)), np.zeros((1, n))
+        guards = guard_rows_none()
     radix = plant.radix()
     ip, fp, rows = _controller_params(controller, plant, h, use_zoh, nsub, rec_every, n_total)
     ip[k.I_LEVELS] = levels
     ip[k.I_EXACT_EVENTS] = 1 if exact_events else 0
-    w0 = np.zeros(b.shape[1])
+    w0 = np.zeros(n_w)
     mode = initial_modes(plant, x0, w0)
-    x = x0.copy()
+    xw = np.concatenate([x0, w0])
     if controller is not None and controller.speed.from_position is not None:
         # position history consistent with the initial velocity, so the derived speed starts right
-        y0 = float(rows[1] @ x)
-        v0 = float(plant.position_to_velocity(rows[1]) @ x)
+        y0 = float(rows[1] @ x0)
+        v0 = float(plant.position_to_velocity(rows[1]) @ x0)
         period = fp[k.F_T_SPD]
         cs_y1, cs_y2 = y0 - v0 * period, y0 - 2 * v0 * period
     else:
@@ -388,20 +362,18 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     cs[k.S_Y1], cs[k.S_Y2] = cs_y1, cs_y2
     dbuf = np.zeros(max(1, (controller.delay if controller else 0) + 1))
     n_rec = n_total // rec_every + 1
-    x_rec = np.zeros((n_rec, plant.order))
-    w_rec = np.zeros((n_rec, b.shape[1]))
+    x_rec = np.zeros((n_rec, n))
+    w_rec = np.zeros((n_rec, n_w))
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
     c_rec = np.zeros((n_rec, k.N_INTERNAL))
-    stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, -]
-    rows = np.ascontiguousarray(rows)
+    stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
     rows_i, rows_v, rows_n = _sparse_rows(rows)
-    el_rows = np.zeros((2 * len(plant.elements), plant.order))
+    el_rows = np.zeros((2 * len(plant.elements), n))
     el_rows[0::2], el_rows[1::2] = pos, vel
     el_i, el_v, el_n = _sparse_rows(el_rows)
-    phit = np.ascontiguousarray(np.swapaxes(phi[:, -1], 1, 2))  # whole-sample tables, transposed for the column form
-    gamt = np.ascontiguousarray(np.swapaxes(gam[:, -1], 1, 2))
-    args = (x, mode, cs, dbuf, ip, fp, rows, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
-            el_i, el_v, el_n, radix, phi, gam, gmc, phit, gamt, hold, x_rec, w_rec, m_rec, c_rec, stats)
+    args = (xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
+            el_i, el_v, el_n, radix, phi, gam, gmc, hold, step_t, step_c, guards.count, guards.hold, guards.sign,
+            guards.thr, guards.c0, guards.idx, guards.val, guards.nnz, x_rec, w_rec, m_rec, c_rec, stats)
     events = 0
     tick = 0
     chunk = n_total + 1
@@ -423,6 +395,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
             fraction = min(1.0, tick / (n_total + 1))
             if elapsed / max(fraction, 1e-9) > 2.0:
                 progress(fraction)
+    integration_seconds = time.perf_counter() - kernel_start
     if use_zoh:
         method_name = "exact zero-order hold (matrix exponential per mode)"
         if exact_events:
@@ -440,12 +413,12 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     result = _assemble(plant, controller, name, time_grid, x_rec, w_rec, m_rec, c_rec, duration, notes=notes,
                        steps=n_total, events=events, method=method_name, sample_time=h,
                        substeps=nsub if (not use_zoh or (plant.elements and not exact_events)) else None, start=start,
-                       jit_seconds=jit_seconds)
+                       jit_seconds=jit_seconds, integration_seconds=integration_seconds)
     return result
 
 
 def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, duration, *, steps, events, method,
-              sample_time, substeps, start, notes=(), jit_seconds=0.0):
+              sample_time, substeps, start, notes=(), jit_seconds=0.0, integration_seconds=0.0):
     integrated = time.perf_counter()
     f_rec, phi_rec = derivatives(plant, x_rec, w_rec, m_rec)
     signals: dict[str, Signal] = {}
@@ -513,7 +486,7 @@ def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, dur
     return SimulationResult(name=name, time=np.asarray(t, float), signals=signals, simulated_time_s=float(duration),
                             wall_time_s=wall, steps=int(steps), events=int(events), method=method,
                             sample_time=sample_time, substeps=substeps, notes=tuple(notes), jit_time_s=jit_seconds,
-                            postprocessing_time_s=time.perf_counter() - integrated)
+                            postprocessing_time_s=time.perf_counter() - integrated, integration_time_s=integration_seconds)
 
 
 # ------------------------------------------------------------------ continuous / open loop
@@ -662,6 +635,7 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
     events = 0
     steps = 0
     stalls = 0
+    solver_start = time.perf_counter()
     while t < duration:
         remaining = grid[grid > t] if times else grid[grid >= t]
         sol = solve_ivp(rhs, (t, duration), z, method=solver.variable_method, t_eval=remaining, events=guards or None,
@@ -706,6 +680,7 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
     x_rec = np.ascontiguousarray(z_all[:, :n])
     w_rec = np.zeros((len(t_all), b.shape[1]))
     c_rec = np.zeros((len(t_all), k.N_INTERNAL))
+    integration_seconds = time.perf_counter() - solver_start
     for i, (ti, zi) in enumerate(zip(t_all, z_all)):
         cmd, d, _, internals = law(ti, zi)
         w_rec[i, 0] = cmd
@@ -713,7 +688,8 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
         c_rec[i] = internals
     method = f"variable-step {solver.variable_method} (rtol {solver.rtol:g}, atol {solver.atol:g}), restarted at mode events"
     return _assemble(plant, controller, name, t_all, x_rec, w_rec, m_all, c_rec, duration, steps=steps,
-                     events=events, method=method, sample_time=None, substeps=None, start=start, jit_seconds=jit_seconds)
+                     events=events, method=method, sample_time=None, substeps=None, start=start, jit_seconds=jit_seconds,
+                     integration_seconds=integration_seconds)
 
 
 @dataclass(frozen=True, eq=False)

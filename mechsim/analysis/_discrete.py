@@ -1,0 +1,184 @@
+"""Tables of the sampled-data engine: exact zero-order-hold maps and guard rows of every mode.
+
+Pure functions of a :class:`~mechsim.models.plant.Plant` and the sample period; no I/O. The
+layouts are the ones :func:`mechsim.analysis._kernel.run_loop` reads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..models.plant import BACKLASH, COULOMB, END_STOP, Plant
+
+# A stuck contact breaks away when the holding force exceeds the static friction by this factor
+# (used by the kernel too; defined here so that building tables does not import numba).
+HOLD_MARGIN = 1.0 + 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class ZohTables:
+    """Exact zero-order-hold maps of every mode m over ``h / 2^(levels - l)``, ``l = 0 .. levels``.
+
+    ``x(t + tau) = phi[m, l] x + gamma[m, l] w + affine[m, l]``; ``hold[m]`` gives the holding
+    force of each stuck Coulomb contact, ``phi_req = -hold[m, j] @ [x, w, 1]``. ``step_t[m]`` is
+    ``[phi, gamma]`` over the whole sample, transposed (rows are the columns of the kernel's
+    column-form product), ``step_c[m]`` its affine term.
+    """
+
+    phi: np.ndarray  # (modes, levels + 1, n, n)
+    gamma: np.ndarray  # (modes, levels + 1, n, n_w)
+    affine: np.ndarray  # (modes, levels + 1, n)
+    hold: np.ndarray  # (modes, elements, n + n_w + 1)
+    step_t: np.ndarray  # (modes, n + n_w, n)
+    step_c: np.ndarray  # (modes, n)
+
+
+def zoh_tables(plant: Plant, h: float, levels: int) -> ZohTables:
+    """Every mode's exact hold maps: ``[Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] tau)``.
+
+    Modes with the same ``(A, B)`` (a Coulomb contact sliding either way: only the friction
+    force, the affine term, differs) share one matrix exponential with one affine column each.
+    The finest level comes from a Taylor series (:func:`_expm_small`) and is squared up to the
+    coarser ones in compiled code; the whole sample is one scipy.linalg.expm per group.
+    """
+    import scipy.linalg
+
+    from . import _kernel
+
+    n = plant.order
+    n_w = plant.b.shape[1]
+    modes = plant.all_modes()
+    count = len(modes)
+    hold = np.zeros((count, len(plant.elements), n + n_w + 1))
+    affines = {vector: plant.affine(vector) for vector in modes}
+    groups: dict[bytes, list[tuple[int, ...]]] = {}
+    for vector, (a_m, b_m, _) in affines.items():
+        groups.setdefault(a_m.tobytes() + b_m.tobytes(), []).append(vector)
+        hold[plant.mode_index(vector)] = plant.holding_rows(vector, affines)
+    width = max(len(members) for members in groups.values())
+    size = n + n_w + width
+    aug = np.zeros((len(groups), size, size))
+    column = np.zeros(count, dtype=np.int64)
+    group_of = np.zeros(count, dtype=np.int64)
+    for g, members in enumerate(groups.values()):
+        a_m, b_m, _ = affines[members[0]]
+        aug[g, :n, :n] = a_m
+        aug[g, :n, n: n + n_w] = b_m
+        for c, vector in enumerate(members):
+            m = plant.mode_index(vector)
+            aug[g, :n, n + n_w + c] = affines[vector][2]
+            column[m], group_of[m] = n + n_w + c, g
+    power = _expm_small(aug * (h / 2.0**levels), n)
+    phi = np.empty((count, levels + 1, n, n))
+    gamma = np.empty((count, levels + 1, n, n_w))
+    affine = np.empty((count, levels + 1, n))
+    _kernel.square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine)
+    # The whole sample, used every tick, directly: 20 squarings from the finest level carry
+    # ~2^20 roundings (2.4e-11 of Phi measured on the 5M4S axis), which would add up over
+    # thousands of samples. The finer levels only place events within one sample.
+    whole = np.stack([scipy.linalg.expm(block * h) for block in aug])[group_of]
+    phi[:, levels] = whole[:, :n, :n]
+    gamma[:, levels] = whole[:, :n, n: n + n_w]
+    affine[:, levels] = whole[np.arange(count), :n, column]
+    step_t = np.ascontiguousarray(np.concatenate([phi[:, -1], gamma[:, -1]], axis=2).transpose(0, 2, 1))
+    step_c = np.ascontiguousarray(affine[:, -1])
+    return ZohTables(phi, gamma, affine, hold, step_t, step_c)
+
+
+def _expm_small(blocks: np.ndarray, n: int) -> np.ndarray:
+    """``expm`` of each matrix in ``blocks`` (stacked), for the finest event level.
+
+    There ``|X|_1 = |M tau|_1`` is below 1 (0.55 for the 5M4S axis at 8 kHz: stiff springs make
+    large entries, while the spectral radius times tau is 1e-5), and the Taylor series with K
+    terms, K the first with ``|X|^(K+1) / (K+1)! < 1e-17``, is exact to rounding: its terms
+    decrease from the first. Compiled, on the n non-zero rows (measured 47 us per matrix for
+    scipy.linalg.expm here, 142 us for the series in numpy). Larger matrices go to scipy.
+    """
+    norm = float(np.max(np.sum(np.abs(blocks), axis=1))) if blocks.size else 0.0
+    if norm > 1.0:
+        import scipy.linalg
+
+        return np.stack([scipy.linalg.expm(block) for block in blocks])
+    terms, bound = 1, norm
+    while bound > 1e-17 and terms < 30:
+        terms += 1
+        bound *= norm / terms
+    from . import _kernel
+
+    return _kernel.taylor_top(np.ascontiguousarray(blocks), n, terms)
+
+
+@dataclass(frozen=True, eq=False)
+class GuardRows:
+    """The consistency tests of every mode as rows over ``xw = [x, w]``.
+
+    Row g of mode m computes ``s = c0[m, g] + sum_p v[m, g, p] * xw[i[m, g, p]]`` and is violated
+    when ``sign * s > thr`` (sign 0: ``|s| > thr``). The first ``hold[m]`` rows are the holding
+    forces of stuck contacts (they depend on the inputs, so they are tested again when the
+    inputs jump at a sample instant); ``count[m]`` rows in all.
+    """
+
+    count: np.ndarray  # (modes,) int64
+    hold: np.ndarray  # (modes,) int64
+    sign: np.ndarray  # (modes, rows) int64
+    thr: np.ndarray  # (modes, rows)
+    c0: np.ndarray  # (modes, rows)
+    idx: np.ndarray  # (modes, rows, width) int64
+    val: np.ndarray  # (modes, rows, width)
+    nnz: np.ndarray  # (modes, rows) int64
+
+
+def guard_rows(plant: Plant, params: np.ndarray, hold: np.ndarray) -> GuardRows:
+    """Guard rows of every mode (``params``: the kernel's element parameters, infinities
+    replaced by +-1e300; ``hold``: :attr:`ZohTables.hold`).
+
+    The terms are the non-zeros of the element rows in increasing index, summed from the same
+    start value as the kernel's own tests, so both round identically.
+    """
+    n = plant.order
+    n_w = plant.b.shape[1]
+    per_mode = []
+    padded = [(np.concatenate([e.pos, np.zeros(n_w)]), np.concatenate([e.vel, np.zeros(n_w)])) for e in plant.elements]
+    for vector in plant.all_modes():
+        m = plant.mode_index(vector)
+        holding, geometric = [], []
+        for j, element in enumerate(plant.elements):
+            code = vector[j]
+            pos, vel = padded[j]
+            if element.kind == COULOMB:
+                if code == 0:
+                    holding.append((hold[m, j, :-1], hold[m, j, -1], 0, params[j, 1] * HOLD_MARGIN))
+                else:  # sliding +: violated when the rate turns negative; sliding -: positive
+                    geometric.append((vel, 0.0, -1 if code == 1 else 1, 0.0))
+            elif element.kind == BACKLASH:
+                half = params[j, 2]
+                geometric.append({0: (pos, 0.0, 0, half), 1: (pos, 0.0, -1, -half), 2: (pos, 0.0, 1, -half)}[code])
+            elif element.kind == END_STOP:
+                lower, upper = params[j, 2], params[j, 3]
+                if code == 0:
+                    geometric += [(pos, 0.0, 1, upper), (pos, 0.0, -1, -lower)]
+                else:
+                    geometric.append((pos, 0.0, -1, -upper) if code == 1 else (pos, 0.0, 1, lower))
+        per_mode.append((m, len(holding), holding + geometric))
+    count = len(per_mode)
+    n_rows = max(1, max(len(rows) for _, _, rows in per_mode))
+    width = max([1] + [int(np.count_nonzero(row)) for _, _, rows in per_mode for row, _, _, _ in rows])
+    table = GuardRows(np.zeros(count, np.int64), np.zeros(count, np.int64), np.zeros((count, n_rows), np.int64),
+                      np.zeros((count, n_rows)), np.zeros((count, n_rows)), np.zeros((count, n_rows, width), np.int64),
+                      np.zeros((count, n_rows, width)), np.zeros((count, n_rows), np.int64))
+    for m, n_hold, rows in per_mode:
+        table.count[m], table.hold[m] = len(rows), n_hold
+        for g, (row, start, sign, thr) in enumerate(rows):
+            nz = np.nonzero(row)[0]
+            table.idx[m, g, : nz.size], table.val[m, g, : nz.size], table.nnz[m, g] = nz, row[nz], nz.size
+            table.c0[m, g], table.sign[m, g], table.thr[m, g] = start, sign, thr
+    return table
+
+
+def guard_rows_none() -> GuardRows:
+    """No guard rows (the RK4 path tests the elements itself)."""
+    z = np.zeros((1, 1), np.int64)
+    return GuardRows(np.zeros(1, np.int64), np.zeros(1, np.int64), z, np.zeros((1, 1)), np.zeros((1, 1)),
+                     np.zeros((1, 1, 1), np.int64), np.zeros((1, 1, 1)), z.copy())

@@ -1,0 +1,110 @@
+"""The sampled-data engine's tables and bookkeeping, each against an independent computation:
+hold maps against scipy's matrix exponential, guard rows against the kernel's own element tests,
+chunked and resumed runs against one uninterrupted run."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from mechsim.analysis import _kernel
+from mechsim.analysis._discrete import guard_rows, zoh_tables
+from mechsim.analysis.simulate import _element_arrays, _sparse_rows, simulate
+from mechsim.case import load_case
+from mechsim.models import trajectory
+from mechsim.models.trajectory import end_time
+from mechsim.pipeline import build, simulation_setup
+from tests.conftest import CASES
+
+
+def case_setup(stem):
+    case = load_case(CASES / f"{stem}.yaml")
+    runs = case.analyses.simulate
+    run = runs[0] if isinstance(runs, tuple) else runs
+    return simulation_setup(case, build(case), run), run
+
+
+@pytest.mark.parametrize("stem", ["sicomat_5m4s_axis", "aew_radar_scanner", "emps"])
+def test_hold_maps_match_scipy_expm(stem):
+    """Every mode and level: [Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] tau), to 1e-12 of
+    the largest entry (the finer levels come from a Taylor series at the finest one, squared up)."""
+    (plant, controller, *_), _ = case_setup(stem)
+    h = controller.base_period
+    levels = 20
+    tables = zoh_tables(plant, h, levels)
+    n, n_w = plant.order, plant.b.shape[1]
+    for vector in plant.all_modes():
+        m = plant.mode_index(vector)
+        a, b, e = plant.affine(vector)
+        aug = np.zeros((n + n_w + 1, n + n_w + 1))
+        aug[:n, :n], aug[:n, n: n + n_w], aug[:n, -1] = a, b, e
+        for level in (0, 7, 12, levels):
+            reference = scipy.linalg.expm(aug * h / 2.0 ** (levels - level))
+            for got, want in ((tables.phi[m, level], reference[:n, :n]), (tables.gamma[m, level], reference[:n, n: n + n_w]),
+                              (tables.affine[m, level], reference[:n, -1])):
+                scale = max(np.max(np.abs(want)), 1e-300)
+                assert np.max(np.abs(got - want)) <= 1e-12 * scale, (vector, level)
+        np.testing.assert_array_equal(tables.step_t[m], np.concatenate([tables.phi[m, -1], tables.gamma[m, -1]], axis=1).T)
+
+
+def _guards_say_consistent(guards, m, xw):
+    for g in range(guards.count[m]):
+        s = guards.c0[m, g]
+        for p in range(guards.nnz[m, g]):
+            s += guards.val[m, g, p] * xw[guards.idx[m, g, p]]
+        sign = guards.sign[m, g]
+        value = s if sign > 0 else (-s if sign < 0 else abs(s))
+        if value > guards.thr[m, g]:
+            return False
+    return True
+
+
+def test_guard_rows_judge_states_like_the_element_tests():
+    """Random states near every guard of the radar scanner (Coulomb friction, backlash, end stops):
+    the per-mode guard rows and the kernel's element-by-element tests give the same verdict."""
+    (plant, controller, *_), _ = case_setup("aew_radar_scanner")
+    kind, pos, vel, inj, par = _element_arrays(plant)
+    tables = zoh_tables(plant, controller.base_period, 0)
+    guards = guard_rows(plant, par, tables.hold)
+    el_rows = np.zeros((2 * len(plant.elements), plant.order))
+    el_rows[0::2], el_rows[1::2] = pos, vel
+    el_i, el_v, el_n = _sparse_rows(el_rows)
+    rng = np.random.default_rng(7)
+    n, n_w = plant.order, plant.b.shape[1]
+    # scale states so that positions land near the gaps and limits and rates near zero
+    scale = np.max(np.abs(par[:, 2:4][np.abs(par[:, 2:4]) < 1e299]), initial=1e-3)
+    checked = disagree = 0
+    for vector in plant.all_modes():
+        m = plant.mode_index(vector)
+        mode = np.array(vector, dtype=np.int64)
+        for _ in range(40):
+            xw = rng.normal(scale=scale, size=n + n_w)
+            x, w = xw[:n], xw[n:]
+            expected = _kernel._consistent(x, w, m, mode, kind, par, el_i, el_v, el_n, tables.hold)
+            checked += 1
+            disagree += expected != _guards_say_consistent(guards, m, xw)
+    assert checked == 40 * plant.mode_count()
+    assert disagree == 0
+
+
+def test_piecewise_jerk_sorted_grid_path_is_the_general_one():
+    move = trajectory.jerk_limited(0.3, 0.5, 3.0, 40.0, time=0.01, start=0.02)
+    t = np.linspace(-0.1, 1.5, 5001)
+    shuffled = np.random.default_rng(3).permutation(t.size)
+    fast = move.sample(t)
+    general = move.sample(t[shuffled])
+    for a, b in zip(fast, general):
+        np.testing.assert_array_equal(a[shuffled], b)
+
+
+def test_chunked_recording_matches_one_run():
+    """A long run is done in chunks when progress is reported; with a recording step that does not
+    divide the chunk the records must still line up with an uninterrupted run."""
+    (plant, controller, reference, disturbances, x0), run = case_setup("emps")
+    kwargs = dict(duration=run.duration or end_time(reference), reference=reference, disturbances=disturbances, x0=x0, output_step=0.007)
+    whole = simulate(plant, controller, **kwargs)
+    seen = []
+    chunked = simulate(plant, controller, progress=seen.append, **kwargs)
+    assert chunked.steps == whole.steps > 20000
+    for name in whole.signals:
+        np.testing.assert_array_equal(chunked[name], whole[name], err_msg=name)
+    np.testing.assert_allclose(whole.time[1] - whole.time[0], 0.007)
