@@ -40,11 +40,9 @@ def zoh_tables(plant: Plant, h: float, levels: int) -> ZohTables:
 
     Modes with the same ``(A, B)`` (a Coulomb contact sliding either way: only the friction
     force, the affine term, differs) share one matrix exponential with one affine column each.
-    The finest level comes from a Taylor series (:func:`_expm_small`) and is squared up to the
-    coarser ones in compiled code; the whole sample is one scipy.linalg.expm per group.
+    The levels are squared up in compiled code from two direct exponentials (the finest level
+    and the middle one); the whole sample is a third (:func:`mechsim.analysis._kernel.expm_top`).
     """
-    import scipy.linalg
-
     from . import _kernel
 
     n = plant.order
@@ -70,44 +68,21 @@ def zoh_tables(plant: Plant, h: float, levels: int) -> ZohTables:
             m = plant.mode_index(vector)
             aug[g, :n, n + n_w + c] = affines[vector][2]
             column[m], group_of[m] = n + n_w + c, g
-    power = _expm_small(aug * (h / 2.0**levels), n)
     phi = np.empty((count, levels + 1, n, n))
     gamma = np.empty((count, levels + 1, n, n_w))
     affine = np.empty((count, levels + 1, n))
-    _kernel.square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine)
-    # The whole sample, used every tick, directly: 20 squarings from the finest level carry
-    # ~2^20 roundings (2.4e-11 of Phi measured on the 5M4S axis), which would add up over
-    # thousands of samples. The finer levels only place events within one sample.
-    whole = np.stack([scipy.linalg.expm(block * h) for block in aug])[group_of]
-    phi[:, levels] = whole[:, :n, :n]
-    gamma[:, levels] = whole[:, :n, n: n + n_w]
-    affine[:, levels] = whole[np.arange(count), :n, column]
+    # Each squaring doubles the rounding already there (20 of them left 2.4e-11 in Phi over the 5M4S
+    # whole sample), so three chains: the finest levels up from the finest, the middle ones up from
+    # a direct exponential half way, and the whole sample, used every tick, on its own (~2e-14).
+    middle = levels // 2
+    for first, last in ((0, middle - 1), (middle, levels - 1), (levels, levels)):
+        if first > last:
+            continue
+        power = _kernel.expm_top(aug * (h / 2.0 ** (levels - first)), n)
+        _kernel.square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine)
     step_t = np.ascontiguousarray(np.concatenate([phi[:, -1], gamma[:, -1]], axis=2).transpose(0, 2, 1))
     step_c = np.ascontiguousarray(affine[:, -1])
     return ZohTables(phi, gamma, affine, hold, step_t, step_c)
-
-
-def _expm_small(blocks: np.ndarray, n: int) -> np.ndarray:
-    """``expm`` of each matrix in ``blocks`` (stacked), for the finest event level.
-
-    There ``|X|_1 = |M tau|_1`` is below 1 (0.55 for the 5M4S axis at 8 kHz: stiff springs make
-    large entries, while the spectral radius times tau is 1e-5), and the Taylor series with K
-    terms, K the first with ``|X|^(K+1) / (K+1)! < 1e-17``, is exact to rounding: its terms
-    decrease from the first. Compiled, on the n non-zero rows (measured 47 us per matrix for
-    scipy.linalg.expm here, 142 us for the series in numpy). Larger matrices go to scipy.
-    """
-    norm = float(np.max(np.sum(np.abs(blocks), axis=1))) if blocks.size else 0.0
-    if norm > 1.0:
-        import scipy.linalg
-
-        return np.stack([scipy.linalg.expm(block) for block in blocks])
-    terms, bound = 1, norm
-    while bound > 1e-17 and terms < 30:
-        terms += 1
-        bound *= norm / terms
-    from . import _kernel
-
-    return _kernel.taylor_top(np.ascontiguousarray(blocks), n, terms)
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,19 +112,23 @@ def guard_rows(plant: Plant, params: np.ndarray, hold: np.ndarray) -> GuardRows:
     The terms are the non-zeros of the element rows in increasing index, summed from the same
     start value as the kernel's own tests, so both round identically.
     """
-    n = plant.order
     n_w = plant.b.shape[1]
+
+    def terms(row) -> list[tuple[int, float]]:  # non-zeros in increasing index (plain Python: few, short rows)
+        return [(i, v) for i, v in enumerate(row) if v != 0.0]
+
     per_mode = []
-    padded = [(np.concatenate([e.pos, np.zeros(n_w)]), np.concatenate([e.vel, np.zeros(n_w)])) for e in plant.elements]
+    rows_of = [(terms(list(e.pos) + [0.0] * n_w), terms(list(e.vel) + [0.0] * n_w)) for e in plant.elements]
     for vector in plant.all_modes():
         m = plant.mode_index(vector)
         holding, geometric = [], []
         for j, element in enumerate(plant.elements):
             code = vector[j]
-            pos, vel = padded[j]
+            pos, vel = rows_of[j]
             if element.kind == COULOMB:
                 if code == 0:
-                    holding.append((hold[m, j, :-1], hold[m, j, -1], 0, params[j, 1] * HOLD_MARGIN))
+                    row = hold[m, j].tolist()
+                    holding.append((terms(row[:-1]), row[-1], 0, params[j, 1] * HOLD_MARGIN))
                 else:  # sliding +: violated when the rate turns negative; sliding -: positive
                     geometric.append((vel, 0.0, -1 if code == 1 else 1, 0.0))
             elif element.kind == BACKLASH:
@@ -164,17 +143,18 @@ def guard_rows(plant: Plant, params: np.ndarray, hold: np.ndarray) -> GuardRows:
         per_mode.append((m, len(holding), holding + geometric))
     count = len(per_mode)
     n_rows = max(1, max(len(rows) for _, _, rows in per_mode))
-    width = max([1] + [int(np.count_nonzero(row)) for _, _, rows in per_mode for row, _, _, _ in rows])
-    table = GuardRows(np.zeros(count, np.int64), np.zeros(count, np.int64), np.zeros((count, n_rows), np.int64),
-                      np.zeros((count, n_rows)), np.zeros((count, n_rows)), np.zeros((count, n_rows, width), np.int64),
-                      np.zeros((count, n_rows, width)), np.zeros((count, n_rows), np.int64))
-    for m, n_hold, rows in per_mode:
-        table.count[m], table.hold[m] = len(rows), n_hold
-        for g, (row, start, sign, thr) in enumerate(rows):
-            nz = np.nonzero(row)[0]
-            table.idx[m, g, : nz.size], table.val[m, g, : nz.size], table.nnz[m, g] = nz, row[nz], nz.size
-            table.c0[m, g], table.sign[m, g], table.thr[m, g] = start, sign, thr
-    return table
+    width = max([1] + [len(row) for _, _, rows in per_mode for row, _, _, _ in rows])
+    shape = (count, n_rows)
+    n_count, n_hold, sign, thr, c0, nnz = [0] * count, [0] * count, np.zeros(shape, np.int64), np.zeros(shape), \
+        np.zeros(shape), np.zeros(shape, np.int64)
+    idx, val = np.zeros(shape + (width,), np.int64), np.zeros(shape + (width,))
+    for m, holds, rows in per_mode:
+        n_count[m], n_hold[m] = len(rows), holds
+        for g, (row, start, row_sign, row_thr) in enumerate(rows):
+            c0[m, g], sign[m, g], thr[m, g], nnz[m, g] = start, row_sign, row_thr, len(row)
+            for p, (i, v) in enumerate(row):
+                idx[m, g, p], val[m, g, p] = i, v
+    return GuardRows(np.array(n_count, np.int64), np.array(n_hold, np.int64), sign, thr, c0, idx, val, nnz)
 
 
 def guard_rows_none() -> GuardRows:

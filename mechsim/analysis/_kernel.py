@@ -864,8 +864,8 @@ def ensure_loaded() -> float:
 
 
 @_jit
-def square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine):
-    """Fill the hold maps of every level from the finest, ``power[g] = expm(M_g tau_min)``.
+def square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine):
+    """Fill the hold maps of levels first .. last from ``power[g] = expm(M_g tau_first)``.
 
     ``M_g = [[A, B, E], [0, 0, 0]]``, so its exponential is ``[[Phi, Gamma, G], [0, I, 0]]`` and a
     square only needs the top block rows: ``Phi^2``, ``Phi Gamma + Gamma``, ``Phi G + G``. Mode m
@@ -874,7 +874,7 @@ def square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine):
     n_groups = power.shape[0]
     size = power.shape[2]
     top = np.empty((n, size))
-    for level in range(levels + 1):
+    for level in range(first, last + 1):
         for m in range(group_of.shape[0]):
             g = group_of[m]
             c = column[m]
@@ -884,7 +884,7 @@ def square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine):
                 for q in range(n_w):
                     gamma[m, level, i, q] = power[g, i, n + q]
                 affine[m, level, i] = power[g, i, c]
-        if level == levels:
+        if level == last:
             break
         for g in range(n_groups):
             for i in range(n):
@@ -900,21 +900,83 @@ def square_up(power, levels, group_of, column, n, n_w, phi, gamma, affine):
 
 
 @_jit
-def taylor_top(blocks, n, terms):
-    """``expm`` of matrices whose rows below n are zero (``[[A, B, E], [0, 0, 0]] tau``), by the
-    Taylor series with ``terms`` powers; only the top n rows of the powers are non-zero."""
+def expm_top(blocks, n):
+    """``expm`` of each matrix ``X = [[A, B, E], [0, 0, 0]] tau`` in ``blocks`` (rows below n zero).
+
+    Balancing, scaling and squaring with a Taylor series: A is balanced by powers of two
+    (Parlett-Reinsch, exact similarity), the balanced X divided by 2^s so that its 1-norm is at
+    most 1/2, the series summed until the next term bound ``|X|^(K+1) / (K+1)!`` is below 1e-17,
+    then squared s times, all on the n non-zero rows. Balancing matters: the stiff springs of
+    the 5M4S axis give |X|_1 = 8e5 over one 8 kHz sample, 10 once balanced (5 squarings instead
+    of 21, each adding its rounding). Agrees with scipy.linalg.expm to ~1e-15 relative (tested)."""
     n_groups = blocks.shape[0]
     size = blocks.shape[2]
     out = np.zeros((n_groups, size, size))
+    a = np.empty((n, n))
+    x = np.empty((n, size))
     term = np.empty((n, size))
     nxt = np.empty((n, size))
+    top = np.empty((n, size))
     for g in range(n_groups):
-        for i in range(size):
-            out[g, i, i] = 1.0
+        for i in range(n):
+            for q in range(n):
+                a[i, q] = blocks[g, i, q]
+        d = np.ones(n)
+        for _sweep in range(100):
+            done = True
+            for i in range(n):
+                c = 0.0
+                r = 0.0
+                for j in range(n):
+                    if j != i:
+                        c += abs(a[j, i])
+                        r += abs(a[i, j])
+                if c == 0.0 or r == 0.0:
+                    continue
+                f = 1.0
+                total = c + r
+                while c < r / 2.0:
+                    f *= 2.0
+                    c *= 4.0
+                while c > r * 2.0:
+                    f /= 2.0
+                    c /= 4.0
+                if (c + r) / f < 0.95 * total:
+                    done = False
+                    for j in range(n):
+                        a[i, j] /= f
+                        a[j, i] *= f
+                    d[i] *= f
+            if done:
+                break
+        # balanced X: D^-1 X D, the input columns unscaled
+        norm = 0.0
         for i in range(n):
             for q in range(size):
-                term[i, q] = blocks[g, i, q]
-                out[g, i, q] += term[i, q]
+                x[i, q] = blocks[g, i, q] * (d[q] if q < n else 1.0) / d[i]
+        for q in range(size):
+            column = 0.0
+            for i in range(n):
+                column += abs(x[i, q])
+            norm = max(norm, column)
+        squarings = 0
+        while norm > 0.5:
+            norm /= 2.0
+            squarings += 1
+        scale = 1.0
+        for _ in range(squarings):
+            scale *= 0.5
+        terms = 1
+        bound = norm
+        while bound > 1e-17 and terms < 40:
+            terms += 1
+            bound *= norm / terms
+        # top rows of exp(X / 2^s) = I + X + X^2 / 2 + ...
+        for i in range(n):
+            for q in range(size):
+                x[i, q] *= scale
+                term[i, q] = x[i, q]
+                top[i, q] = x[i, q] + (1.0 if i == q else 0.0)
         for k in range(2, terms + 1):
             for i in range(n):
                 for q in range(size):
@@ -922,9 +984,26 @@ def taylor_top(blocks, n, terms):
                 for p in range(n):
                     coefficient = term[i, p] / k
                     for q in range(size):
-                        nxt[i, q] += coefficient * blocks[g, p, q]
+                        nxt[i, q] += coefficient * x[p, q]
             for i in range(n):
                 for q in range(size):
                     term[i, q] = nxt[i, q]
-                    out[g, i, q] += nxt[i, q]
+                    top[i, q] += nxt[i, q]
+        # squaring: the rows below n are [0, I], so top <- top[:, :n] @ top + [0, top[:, n:]]
+        for _ in range(squarings):
+            for i in range(n):
+                for q in range(size):
+                    nxt[i, q] = top[i, q] if q >= n else 0.0
+                for p in range(n):
+                    coefficient = top[i, p]
+                    for q in range(size):
+                        nxt[i, q] += coefficient * top[p, q]
+            for i in range(n):
+                for q in range(size):
+                    top[i, q] = nxt[i, q]
+        for i in range(size):
+            out[g, i, i] = 1.0
+        for i in range(n):
+            for q in range(size):
+                out[g, i, q] = top[i, q] * d[i] / (d[q] if q < n else 1.0)
     return out

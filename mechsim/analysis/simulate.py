@@ -158,15 +158,15 @@ EXACT_EVENT_MAX_MODES = 243
 
 def _sparse_rows(rows: np.ndarray):
     """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
-    nonzero = rows != 0
-    count = np.count_nonzero(nonzero, axis=1).astype(np.int64)
-    width = max(1, int(count.max()) if count.size else 1)
-    # stable sort puts each row's non-zero columns first, in increasing order
-    order = np.argsort(~nonzero, axis=1, kind="stable")[:, :width]
-    keep = np.arange(width) < count[:, None]
-    idx = np.where(keep, order, 0).astype(np.int64)
-    val = np.where(keep, np.take_along_axis(rows, order, axis=1), 0.0)
-    return idx, val, count
+    # a handful of short rows: plain Python over lists beats numpy calls here (measured 80 -> 10 us)
+    entries = [[(i, v) for i, v in enumerate(row) if v != 0.0] for row in rows.tolist()]
+    width = max([1] + [len(row) for row in entries])
+    idx = np.zeros((len(entries), width), dtype=np.int64)
+    val = np.zeros((len(entries), width))
+    for j, row in enumerate(entries):
+        for p, (i, v) in enumerate(row):
+            idx[j, p], val[j, p] = i, v
+    return idx, val, np.array([len(row) for row in entries], dtype=np.int64)
 
 
 def _fastest_rate(plant: Plant) -> float:
@@ -362,10 +362,10 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     cs[k.S_Y1], cs[k.S_Y2] = cs_y1, cs_y2
     dbuf = np.zeros(max(1, (controller.delay if controller else 0) + 1))
     n_rec = n_total // rec_every + 1
-    x_rec = np.zeros((n_rec, n))
+    x_rec = np.empty((n_rec, n))  # every row is written: ticks 0, R, 2R, .. n_total
     w_rec = np.zeros((n_rec, n_w))
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
-    c_rec = np.zeros((n_rec, k.N_INTERNAL))
+    c_rec = np.empty((n_rec, k.N_INTERNAL))
     stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
     rows_i, rows_v, rows_n = _sparse_rows(rows)
     el_rows = np.zeros((2 * len(plant.elements), n))

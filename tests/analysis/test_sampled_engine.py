@@ -26,7 +26,7 @@ def case_setup(stem):
 @pytest.mark.parametrize("stem", ["sicomat_5m4s_axis", "aew_radar_scanner", "emps"])
 def test_hold_maps_match_scipy_expm(stem):
     """Every mode and level: [Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] tau), to 1e-12 of
-    the largest entry (the finer levels come from a Taylor series at the finest one, squared up)."""
+    the largest entry (each level from a direct exponential squared up at most 9 times)."""
     (plant, controller, *_), _ = case_setup(stem)
     h = controller.base_period
     levels = 20
@@ -37,7 +37,7 @@ def test_hold_maps_match_scipy_expm(stem):
         a, b, e = plant.affine(vector)
         aug = np.zeros((n + n_w + 1, n + n_w + 1))
         aug[:n, :n], aug[:n, n: n + n_w], aug[:n, -1] = a, b, e
-        for level in (0, 7, 12, levels):
+        for level in range(levels + 1):
             reference = scipy.linalg.expm(aug * h / 2.0 ** (levels - level))
             for got, want in ((tables.phi[m, level], reference[:n, :n]), (tables.gamma[m, level], reference[:n, n: n + n_w]),
                               (tables.affine[m, level], reference[:n, -1])):
