@@ -196,7 +196,23 @@ def compare(name: str, case: Path, repeat: int, target: float) -> None:
           f"+ compiled loop {loop_s:.4f} s ({loop_s / loop.n * 1e9:.0f} ns a sample; the loop alone runs at "
           f"{loop.duration / loop_s:.0f} x real time)")
     verdict = "met" if loop.duration / t_ms >= target else "NOT met"
-    print(f"  target: real-time factor >= {target:g} (whole wall time): {loop.duration / t_ms:.0f}, {verdict}")
+    print(f"  target: real-time factor >= {target:g} (whole wall time, best of {repeat} in this process): "
+          f"{loop.duration / t_ms:.0f}, {verdict}")
+    first = first_run_in_new_process(case)
+    print(f"  the one simulation of a new `mechsim simulate {case.relative_to(ROOT)} --json` process (caches cold), "
+          f"median of 3: wall time {first:.4f} s, real-time factor {loop.duration / first:.0f}")
+
+
+def first_run_in_new_process(case: Path) -> float:
+    """wall_time_s as a user sees it: the only simulation of a fresh command."""
+    import json
+
+    walls = []
+    for _ in range(3):
+        out = subprocess.run([sys.executable, "-m", "mechsim", "-q", "simulate", str(case), "--json"], cwd=ROOT,
+                             check=True, capture_output=True, text=True).stdout
+        walls.append(json.loads(out)["wall_time_s"])
+    return float(np.median(walls))
 
 
 def time_command(args: list[str], repeat: int) -> float:

@@ -859,6 +859,12 @@ def ensure_loaded() -> float:
              np.zeros((1, 1, 1), dtype=np.int64), np.zeros((1, 1, 1)), i2.copy(),
              np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
              np.zeros(2, dtype=np.int64))
+    # the table builders, called from Python inside the timed region
+    blocks = np.zeros((1, n + n_w + 1, n + n_w + 1))
+    expm_top(blocks, n)
+    i1m = np.zeros(1, dtype=np.int64)
+    square_up(blocks.copy(), 0, 1, i1m, i1m + n + n_w, n, n_w, np.zeros((1, 2, n, n)), np.zeros((1, 2, n, n_w)),
+              np.zeros((1, 2, n)))
     _LOADED = True
     return time.perf_counter() - start
 

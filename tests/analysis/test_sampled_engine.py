@@ -108,3 +108,36 @@ def test_chunked_recording_matches_one_run():
     for name in whole.signals:
         np.testing.assert_array_equal(chunked[name], whole[name], err_msg=name)
     np.testing.assert_allclose(whole.time[1] - whole.time[0], 0.007)
+
+
+def test_first_simulation_compiles_nothing_inside_its_clock():
+    """wall_time_s excludes loading the compiled code (ensure_loaded, reported as jit_time_s): in a
+    fresh process, a whole simulation must not load or compile any compiled function itself."""
+    import subprocess
+    import sys
+
+    code = """
+import numba, numpy as np
+from mechsim.analysis import _kernel
+from mechsim.case import load_case
+from mechsim.pipeline import build, simulation_setup
+from mechsim.analysis.simulate import simulate
+case = load_case(%r)
+run = case.analyses.simulate
+plant, controller, reference, disturbances, x0 = simulation_setup(case, build(case), run)
+_kernel.ensure_loaded()
+def state():
+    out = {}
+    for name, f in vars(_kernel).items():
+        if isinstance(f, numba.core.dispatcher.Dispatcher):
+            out[name] = (len(f.overloads), sum(f._cache_hits.values()), sum(f._cache_misses.values()))
+    return out
+before = state()
+simulate(plant, controller, duration=run.duration, reference=reference, disturbances=disturbances, x0=x0)
+after = state()
+print(sorted(name for name in after if after[name] != before[name]))
+""" % str(CASES / "sicomat_5m4s_axis.yaml")
+    if not _kernel.HAVE_NUMBA:
+        pytest.skip("numba not installed: nothing is compiled")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
