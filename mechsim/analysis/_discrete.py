@@ -85,6 +85,32 @@ def zoh_tables(plant: Plant, h: float, levels: int) -> ZohTables:
     return ZohTables(phi, gamma, affine, hold, step_t, step_c)
 
 
+def zoh_tables_none(plant: Plant) -> ZohTables:
+    """Placeholders of the right shapes for a plant integrated with RK4 every sample (the
+    kernel reads no table then)."""
+    n, n_w, n_el = plant.order, plant.b.shape[1], len(plant.elements)
+    return ZohTables(np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)),
+                     np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, n + n_w, n)), np.zeros((1, n)))
+
+
+def _terms(row) -> list[tuple[int, float]]:
+    """(index, value) of the non-zeros of a row, in increasing index (plain Python: the rows here
+    are few and short, and numpy calls cost more than they save; measured 80 -> 10 us)."""
+    return [(i, v) for i, v in enumerate(row) if v != 0.0]
+
+
+def sparse_rows(rows: np.ndarray):
+    """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
+    entries = [_terms(row) for row in rows.tolist()]
+    width = max([1] + [len(row) for row in entries])
+    idx = np.zeros((len(entries), width), dtype=np.int64)
+    val = np.zeros((len(entries), width))
+    for j, row in enumerate(entries):
+        for p, (i, v) in enumerate(row):
+            idx[j, p], val[j, p] = i, v
+    return idx, val, np.array([len(row) for row in entries], dtype=np.int64)
+
+
 @dataclass(frozen=True, eq=False)
 class GuardRows:
     """The consistency tests of every mode as rows over ``xw = [x, w]``.
@@ -113,12 +139,8 @@ def guard_rows(plant: Plant, params: np.ndarray, hold: np.ndarray) -> GuardRows:
     start value as the kernel's own tests, so both round identically.
     """
     n_w = plant.b.shape[1]
-
-    def terms(row) -> list[tuple[int, float]]:  # non-zeros in increasing index (plain Python: few, short rows)
-        return [(i, v) for i, v in enumerate(row) if v != 0.0]
-
     per_mode = []
-    rows_of = [(terms(list(e.pos) + [0.0] * n_w), terms(list(e.vel) + [0.0] * n_w)) for e in plant.elements]
+    rows_of = [(_terms(list(e.pos) + [0.0] * n_w), _terms(list(e.vel) + [0.0] * n_w)) for e in plant.elements]
     for vector in plant.all_modes():
         m = plant.mode_index(vector)
         holding, geometric = [], []
@@ -128,7 +150,7 @@ def guard_rows(plant: Plant, params: np.ndarray, hold: np.ndarray) -> GuardRows:
             if element.kind == COULOMB:
                 if code == 0:
                     row = hold[m, j].tolist()
-                    holding.append((terms(row[:-1]), row[-1], 0, params[j, 1] * HOLD_MARGIN))
+                    holding.append((_terms(row[:-1]), row[-1], 0, params[j, 1] * HOLD_MARGIN))
                 else:  # sliding +: violated when the rate turns negative; sliding -: positive
                     geometric.append((vel, 0.0, -1 if code == 1 else 1, 0.0))
             elif element.kind == BACKLASH:

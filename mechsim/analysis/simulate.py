@@ -20,7 +20,7 @@ from ..errors import AnalysisError, ModelError
 from ..models.controller import CascadeController
 from ..models.plant import COULOMB, KIND_NAMES, MODE_NAMES, PIECEWISE_LINEAR, Plant, derivatives
 from ..models.trajectory import Constant
-from ._discrete import guard_rows, guard_rows_none, zoh_tables
+from ._discrete import guard_rows, guard_rows_none, sparse_rows, zoh_tables, zoh_tables_none
 
 ZOH_MAX_MODES = 729
 OMEGA_H = 0.3  # RK4 sub-step from the fastest eigenvalue: |lambda| * h_sub <= 0.3
@@ -154,19 +154,6 @@ def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray) -> np.ndarray:
 
 EVENT_LEVELS = 20  # exact event location to h / 2^20 (0.1 ns at 8 kHz)
 EXACT_EVENT_MAX_MODES = 243
-
-
-def _sparse_rows(rows: np.ndarray):
-    """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
-    # a handful of short rows: plain Python over lists beats numpy calls here (measured 80 -> 10 us)
-    entries = [[(i, v) for i, v in enumerate(row) if v != 0.0] for row in rows.tolist()]
-    width = max([1] + [len(row) for row in entries])
-    idx = np.zeros((len(entries), width), dtype=np.int64)
-    val = np.zeros((len(entries), width))
-    for j, row in enumerate(entries):
-        for p, (i, v) in enumerate(row):
-            idx[j, p], val[j, p] = i, v
-    return idx, val, np.array([len(row) for row in entries], dtype=np.int64)
 
 
 def _fastest_rate(plant: Plant) -> float:
@@ -336,13 +323,8 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     if use_zoh:
         tables = zoh_tables(plant, h, levels)
         guards = guard_rows(plant, par, tables.hold)
-        phi, gam, gmc, hold, step_t, step_c = (tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
-                                               tables.step_c)
     else:  # RK4 every sample: the kernel reads no tables
-        phi, gam, gmc = np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n))
-        hold = np.zeros((1, len(plant.elements), n + n_w + 1))
-        step_t, step_c = np.zeros((1, n + n_w, n)), np.zeros((1, n))
-        guards = guard_rows_none()
+        tables, guards = zoh_tables_none(plant), guard_rows_none()
     radix = plant.radix()
     ip, fp, rows = _controller_params(controller, plant, h, use_zoh, nsub, rec_every, n_total)
     ip[k.I_LEVELS] = levels
@@ -367,12 +349,13 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
     c_rec = np.empty((n_rec, k.N_INTERNAL))
     stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
-    rows_i, rows_v, rows_n = _sparse_rows(rows)
+    rows_i, rows_v, rows_n = sparse_rows(rows)
     el_rows = np.zeros((2 * len(plant.elements), n))
     el_rows[0::2], el_rows[1::2] = pos, vel
-    el_i, el_v, el_n = _sparse_rows(el_rows)
+    el_i, el_v, el_n = sparse_rows(el_rows)
     args = (xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
-            el_i, el_v, el_n, radix, phi, gam, gmc, hold, step_t, step_c, guards.count, guards.hold, guards.sign,
+            el_i, el_v, el_n, radix, tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
+            tables.step_c, guards.count, guards.hold, guards.sign,
             guards.thr, guards.c0, guards.idx, guards.val, guards.nnz, x_rec, w_rec, m_rec, c_rec, stats)
     events = 0
     tick = 0

@@ -7,8 +7,8 @@ import pytest
 import scipy.linalg
 
 from mechsim.analysis import _kernel
-from mechsim.analysis._discrete import guard_rows, zoh_tables
-from mechsim.analysis.simulate import _element_arrays, _sparse_rows, simulate
+from mechsim.analysis._discrete import guard_rows, sparse_rows, zoh_tables
+from mechsim.analysis.simulate import _element_arrays, simulate
 from mechsim.case import load_case
 from mechsim.models import trajectory
 from mechsim.models.trajectory import end_time
@@ -67,7 +67,7 @@ def test_guard_rows_judge_states_like_the_element_tests():
     guards = guard_rows(plant, par, tables.hold)
     el_rows = np.zeros((2 * len(plant.elements), plant.order))
     el_rows[0::2], el_rows[1::2] = pos, vel
-    el_i, el_v, el_n = _sparse_rows(el_rows)
+    el_i, el_v, el_n = sparse_rows(el_rows)
     rng = np.random.default_rng(7)
     n, n_w = plant.order, plant.b.shape[1]
     # scale states so that positions land near the gaps and limits and rates near zero
