@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.plant import BACKLASH, COULOMB, END_STOP, Plant
+from ..errors import ModelError
+from ..models.plant import Plant
 
 # A stuck contact breaks away when the holding force exceeds the static friction by this factor
 # (used by the kernel too; defined here so that building tables does not import numba).
@@ -35,53 +36,60 @@ class ZohTables:
     step_c: np.ndarray  # (modes, n)
 
 
-def zoh_tables(plant: Plant, h: float, levels: int) -> ZohTables:
+@dataclass(frozen=True, eq=False)
+class ElementArrays:
+    """The plant's elements as the kernel reads them, one row per element, and the mode numbering
+    (:meth:`Plant.radix`, :meth:`Plant.mode_count`)."""
+
+    kind: np.ndarray  # (elements,) int64
+    pos: np.ndarray  # (elements, n)
+    vel: np.ndarray  # (elements, n)
+    inj: np.ndarray  # (elements, n)
+    par: np.ndarray  # (elements, 4), infinite parameters (end stops without a limit) as +-1e300
+    radix: np.ndarray  # (elements,) int64
+    mode_count: int
+
+
+def element_arrays(plant: Plant) -> ElementArrays:
+    elements = plant.elements
+    n = plant.order
+    kind = np.array([e.kind for e in elements], dtype=np.int64)
+    if elements:
+        pos = np.array([e.pos for e in elements], dtype=float)
+        vel = np.array([e.vel for e in elements], dtype=float)
+        inj = np.array([e.inj for e in elements], dtype=float)
+        par = np.clip(np.array([e.params for e in elements], dtype=float), -1e300, 1e300)
+    else:
+        pos, vel, inj, par = np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4))
+    return ElementArrays(kind, pos, vel, inj, par, plant.radix(), plant.mode_count())
+
+
+def mode_affines(plant: Plant, elements: ElementArrays):
+    """``([A_m, B_m, e_m], holding rows, key)`` of every mode, compiled (see :mod:`._tables`); the
+    same as :meth:`Plant.affine` and :meth:`Plant.holding_rows` (tested)."""
+    from . import _tables
+
+    e = elements
+    aff, hold, key, status = _tables.mode_affines(plant.a, plant.b, e.kind, e.pos, e.vel, e.inj, e.par, e.radix,
+                                                  e.mode_count)
+    if status == _tables.SINGULAR_CONTACTS:
+        raise ModelError("two friction contacts lock the same motion; merge them into one")
+    return aff, hold, key
+
+
+def zoh_tables(plant: Plant, h: float, levels: int, elements: ElementArrays | None = None) -> ZohTables:
     """Every mode's exact hold maps: ``[Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] tau)``.
 
     Modes with the same ``(A, B)`` (a Coulomb contact sliding either way: only the friction
-    force, the affine term, differs) share one matrix exponential with one affine column each.
-    The levels are squared up in compiled code from two direct exponentials (the finest level
-    and the middle one); the whole sample is a third (:func:`mechsim.analysis._kernel.expm_top`).
+    force, the affine term, differs) share one matrix exponential with one affine column each;
+    the levels are squared up in compiled code from two direct exponentials
+    (:func:`mechsim.analysis._tables.zoh_maps`). ``elements``: :func:`element_arrays`, if at hand.
     """
-    from . import _kernel
+    from . import _tables
 
-    n = plant.order
-    n_w = plant.b.shape[1]
-    modes = plant.all_modes()
-    count = len(modes)
-    hold = np.zeros((count, len(plant.elements), n + n_w + 1))
-    affines = {vector: plant.affine(vector) for vector in modes}
-    groups: dict[bytes, list[tuple[int, ...]]] = {}
-    for vector, (a_m, b_m, _) in affines.items():
-        groups.setdefault(a_m.tobytes() + b_m.tobytes(), []).append(vector)
-        hold[plant.mode_index(vector)] = plant.holding_rows(vector, affines)
-    width = max(len(members) for members in groups.values())
-    size = n + n_w + width
-    aug = np.zeros((len(groups), size, size))
-    column = np.zeros(count, dtype=np.int64)
-    group_of = np.zeros(count, dtype=np.int64)
-    for g, members in enumerate(groups.values()):
-        a_m, b_m, _ = affines[members[0]]
-        aug[g, :n, :n] = a_m
-        aug[g, :n, n: n + n_w] = b_m
-        for c, vector in enumerate(members):
-            m = plant.mode_index(vector)
-            aug[g, :n, n + n_w + c] = affines[vector][2]
-            column[m], group_of[m] = n + n_w + c, g
-    phi = np.empty((count, levels + 1, n, n))
-    gamma = np.empty((count, levels + 1, n, n_w))
-    affine = np.empty((count, levels + 1, n))
-    # Each squaring doubles the rounding already there (20 of them left 2.4e-11 in Phi over the 5M4S
-    # whole sample), so three chains: the finest levels up from the finest, the middle ones up from
-    # a direct exponential half way, and the whole sample, used every tick, on its own (~2e-14).
-    middle = levels // 2
-    for first, last in ((0, middle - 1), (middle, levels - 1), (levels, levels)):
-        if first > last:
-            continue
-        power = _kernel.expm_top(aug * (h / 2.0 ** (levels - first)), n)
-        _kernel.square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine)
-    step_t = np.ascontiguousarray(np.concatenate([phi[:, -1], gamma[:, -1]], axis=2).transpose(0, 2, 1))
-    step_c = np.ascontiguousarray(affine[:, -1])
+    elements = element_arrays(plant) if elements is None else elements
+    aff, hold, key = mode_affines(plant, elements)
+    phi, gamma, affine, step_t, step_c = _tables.zoh_maps(aff, key, plant.order, h, levels)
     return ZohTables(phi, gamma, affine, hold, step_t, step_c)
 
 
@@ -93,22 +101,19 @@ def zoh_tables_none(plant: Plant) -> ZohTables:
                      np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, n + n_w, n)), np.zeros((1, n)))
 
 
-def _terms(row) -> list[tuple[int, float]]:
-    """(index, value) of the non-zeros of a row, in increasing index (plain Python: the rows here
-    are few and short, and numpy calls cost more than they save; measured 80 -> 10 us)."""
-    return [(i, v) for i, v in enumerate(row) if v != 0.0]
-
-
 def sparse_rows(rows: np.ndarray):
     """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
-    entries = [_terms(row) for row in rows.tolist()]
-    width = max([1] + [len(row) for row in entries])
-    idx = np.zeros((len(entries), width), dtype=np.int64)
-    val = np.zeros((len(entries), width))
-    for j, row in enumerate(entries):
-        for p, (i, v) in enumerate(row):
-            idx[j, p], val[j, p] = i, v
-    return idx, val, np.array([len(row) for row in entries], dtype=np.int64)
+    from . import _tables
+
+    return _tables.sparse_rows(np.ascontiguousarray(rows, dtype=float))
+
+
+def element_rows(elements: ElementArrays):
+    """:func:`sparse_rows` of the element rows pos_0, vel_0, pos_1, vel_1, .. (the kernel's
+    element tests read them)."""
+    rows = np.empty((2 * elements.pos.shape[0], elements.pos.shape[1]))
+    rows[0::2], rows[1::2] = elements.pos, elements.vel
+    return sparse_rows(rows)
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,52 +136,17 @@ class GuardRows:
     nnz: np.ndarray  # (modes, rows) int64
 
 
-def guard_rows(plant: Plant, params: np.ndarray, hold: np.ndarray) -> GuardRows:
-    """Guard rows of every mode (``params``: the kernel's element parameters, infinities
-    replaced by +-1e300; ``hold``: :attr:`ZohTables.hold`).
+def guard_rows(plant: Plant, elements: ElementArrays, hold: np.ndarray) -> GuardRows:
+    """Guard rows of every mode (``elements``: :func:`element_arrays`; ``hold``:
+    :attr:`ZohTables.hold`), built by :func:`mechsim.analysis._tables.guard_tables`.
 
     The terms are the non-zeros of the element rows in increasing index, summed from the same
     start value as the kernel's own tests, so both round identically.
     """
-    n_w = plant.b.shape[1]
-    per_mode = []
-    rows_of = [(_terms(list(e.pos) + [0.0] * n_w), _terms(list(e.vel) + [0.0] * n_w)) for e in plant.elements]
-    for vector in plant.all_modes():
-        m = plant.mode_index(vector)
-        holding, geometric = [], []
-        for j, element in enumerate(plant.elements):
-            code = vector[j]
-            pos, vel = rows_of[j]
-            if element.kind == COULOMB:
-                if code == 0:
-                    row = hold[m, j].tolist()
-                    holding.append((_terms(row[:-1]), row[-1], 0, params[j, 1] * HOLD_MARGIN))
-                else:  # sliding +: violated when the rate turns negative; sliding -: positive
-                    geometric.append((vel, 0.0, -1 if code == 1 else 1, 0.0))
-            elif element.kind == BACKLASH:
-                half = params[j, 2]
-                geometric.append({0: (pos, 0.0, 0, half), 1: (pos, 0.0, -1, -half), 2: (pos, 0.0, 1, -half)}[code])
-            elif element.kind == END_STOP:
-                lower, upper = params[j, 2], params[j, 3]
-                if code == 0:
-                    geometric += [(pos, 0.0, 1, upper), (pos, 0.0, -1, -lower)]
-                else:
-                    geometric.append((pos, 0.0, -1, -upper) if code == 1 else (pos, 0.0, 1, lower))
-        per_mode.append((m, len(holding), holding + geometric))
-    count = len(per_mode)
-    n_rows = max(1, max(len(rows) for _, _, rows in per_mode))
-    width = max([1] + [len(row) for _, _, rows in per_mode for row, _, _, _ in rows])
-    shape = (count, n_rows)
-    n_count, n_hold, sign, thr, c0, nnz = [0] * count, [0] * count, np.zeros(shape, np.int64), np.zeros(shape), \
-        np.zeros(shape), np.zeros(shape, np.int64)
-    idx, val = np.zeros(shape + (width,), np.int64), np.zeros(shape + (width,))
-    for m, holds, rows in per_mode:
-        n_count[m], n_hold[m] = len(rows), holds
-        for g, (row, start, row_sign, row_thr) in enumerate(rows):
-            c0[m, g], sign[m, g], thr[m, g], nnz[m, g] = start, row_sign, row_thr, len(row)
-            for p, (i, v) in enumerate(row):
-                idx[m, g, p], val[m, g, p] = i, v
-    return GuardRows(np.array(n_count, np.int64), np.array(n_hold, np.int64), sign, thr, c0, idx, val, nnz)
+    from . import _tables
+
+    e = elements
+    return GuardRows(*_tables.guard_tables(e.kind, e.pos, e.vel, e.par, e.radix, e.mode_count, hold, plant.b.shape[1]))
 
 
 def guard_rows_none() -> GuardRows:

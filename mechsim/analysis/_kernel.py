@@ -23,20 +23,12 @@ import math
 
 import numpy as np
 
-try:  # numba is optional: fall back to plain Python (same results, much slower)
-    import numba
+from ._jit import HAVE_NUMBA
+from ._jit import jit as _jit
 
-    _jit = numba.njit(cache=True, nogil=True)
-    # Small helpers are inlined at numba-IR level: a call of a compiled function taking arrays
-    # costs reference counting per array argument, measured at ~230 ns per call here.
-    _inline = numba.njit(cache=True, nogil=True)
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only where numba is missing
-    def _jit(function):
-        return function
-
-    _inline = _jit
-    HAVE_NUMBA = False
+# Small helpers: LLVM inlines them (a call of a compiled function taking arrays costs reference
+# counting per array argument, measured at ~230 ns per call here, so nothing hot calls one).
+_inline = _jit
 
 # element kinds (same numbers as mechsim.models.plant)
 COULOMB, BACKLASH, END_STOP, POWER_DAMPER, COMMUTATION = 0, 1, 2, 3, 4
@@ -60,11 +52,10 @@ N_FLOAT_PARAMS = 16
 # controller state
 S_VSET, S_I, S_IC, S_ISET, S_Y1, S_Y2, S_CMD, S_CMD_RAW, S_VMEAS, S_YPOS, S_VERR = range(11)
 N_STATE = 11
-# recorded controller internals
-INTERNAL_NAMES = (
-    "reference", "reference_rate", "position_measured", "speed_setpoint", "speed_measured",
-    "speed_integrator", "command_unsaturated", "command", "command_applied", "current_setpoint", "current_measured",
-)
+# recorded controller internals (the reference is not recorded: the caller has it on the grid; the
+# applied command is w_rec[:, 0])
+INTERNAL_NAMES = ("position_measured", "speed_setpoint", "speed_measured", "speed_integrator", "command_unsaturated",
+                  "current_setpoint")
 N_INTERNAL = len(INTERNAL_NAMES)
 
 
@@ -741,20 +732,12 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
                 w_rec[r_i, i] = xw[n + i]
             for j in range(n_el):
                 m_rec[r_i, j] = mode[j]
-            c_rec[r_i, 0] = ref[k, 0]
-            c_rec[r_i, 1] = ref[k, 1]
-            c_rec[r_i, 2] = cs[S_YPOS]
-            c_rec[r_i, 3] = cs[S_VSET]
-            c_rec[r_i, 4] = cs[S_VMEAS]
-            c_rec[r_i, 5] = cs[S_I]
-            c_rec[r_i, 6] = cs[S_CMD_RAW]
-            c_rec[r_i, 7] = cs[S_CMD]
-            c_rec[r_i, 8] = applied
-            c_rec[r_i, 9] = cs[S_ISET]
-            im = 0.0
-            for p in range(rows_n[2]):
-                im += rows_v[2, p] * xw[rows_i[2, p]]
-            c_rec[r_i, 10] = im
+            c_rec[r_i, 0] = cs[S_YPOS]
+            c_rec[r_i, 1] = cs[S_VSET]
+            c_rec[r_i, 2] = cs[S_VMEAS]
+            c_rec[r_i, 3] = cs[S_I]
+            c_rec[r_i, 4] = cs[S_CMD_RAW]
+            c_rec[r_i, 5] = cs[S_ISET]
             r_i += 1
         if k == n_total:
             return TICKS_DONE, k
@@ -860,156 +843,8 @@ def ensure_loaded() -> float:
              np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
              np.zeros(2, dtype=np.int64))
     # the table builders, called from Python inside the timed region
-    blocks = np.zeros((1, n + n_w + 1, n + n_w + 1))
-    expm_top(blocks, n)
-    i1m = np.zeros(1, dtype=np.int64)
-    square_up(blocks.copy(), 0, 1, i1m, i1m + n + n_w, n, n_w, np.zeros((1, 2, n, n)), np.zeros((1, 2, n, n_w)),
-              np.zeros((1, 2, n)))
+    from . import _tables
+
+    _tables.warm_up()
     _LOADED = True
     return time.perf_counter() - start
-
-
-@_jit
-def square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine):
-    """Fill the hold maps of levels first .. last from ``power[g] = expm(M_g tau_first)``.
-
-    ``M_g = [[A, B, E], [0, 0, 0]]``, so its exponential is ``[[Phi, Gamma, G], [0, I, 0]]`` and a
-    square only needs the top block rows: ``Phi^2``, ``Phi Gamma + Gamma``, ``Phi G + G``. Mode m
-    reads group ``group_of[m]`` and its affine column ``column[m]``. Squares in place of the
-    block rows of ``power`` (n x size per group)."""
-    n_groups = power.shape[0]
-    size = power.shape[2]
-    top = np.empty((n, size))
-    for level in range(first, last + 1):
-        for m in range(group_of.shape[0]):
-            g = group_of[m]
-            c = column[m]
-            for i in range(n):
-                for q in range(n):
-                    phi[m, level, i, q] = power[g, i, q]
-                for q in range(n_w):
-                    gamma[m, level, i, q] = power[g, i, n + q]
-                affine[m, level, i] = power[g, i, c]
-        if level == last:
-            break
-        for g in range(n_groups):
-            for i in range(n):
-                for q in range(size):
-                    top[i, q] = power[g, i, q] if q >= n else 0.0  # the identity block of the input columns
-                for p in range(n):
-                    coefficient = power[g, i, p]
-                    for q in range(size):
-                        top[i, q] += coefficient * power[g, p, q]
-            for i in range(n):
-                for q in range(size):
-                    power[g, i, q] = top[i, q]
-
-
-@_jit
-def expm_top(blocks, n):
-    """``expm`` of each matrix ``X = [[A, B, E], [0, 0, 0]] tau`` in ``blocks`` (rows below n zero).
-
-    Balancing, scaling and squaring with a Taylor series: A is balanced by powers of two
-    (Parlett-Reinsch, exact similarity), the balanced X divided by 2^s so that its 1-norm is at
-    most 1/2, the series summed until the next term bound ``|X|^(K+1) / (K+1)!`` is below 1e-17,
-    then squared s times, all on the n non-zero rows. Balancing matters: the stiff springs of
-    the 5M4S axis give |X|_1 = 8e5 over one 8 kHz sample, 10 once balanced (5 squarings instead
-    of 21, each adding its rounding). Agrees with scipy.linalg.expm to ~1e-15 relative (tested)."""
-    n_groups = blocks.shape[0]
-    size = blocks.shape[2]
-    out = np.zeros((n_groups, size, size))
-    a = np.empty((n, n))
-    x = np.empty((n, size))
-    term = np.empty((n, size))
-    nxt = np.empty((n, size))
-    top = np.empty((n, size))
-    for g in range(n_groups):
-        for i in range(n):
-            for q in range(n):
-                a[i, q] = blocks[g, i, q]
-        d = np.ones(n)
-        for _sweep in range(100):
-            done = True
-            for i in range(n):
-                c = 0.0
-                r = 0.0
-                for j in range(n):
-                    if j != i:
-                        c += abs(a[j, i])
-                        r += abs(a[i, j])
-                if c == 0.0 or r == 0.0:
-                    continue
-                f = 1.0
-                total = c + r
-                while c < r / 2.0:
-                    f *= 2.0
-                    c *= 4.0
-                while c > r * 2.0:
-                    f /= 2.0
-                    c /= 4.0
-                if (c + r) / f < 0.95 * total:
-                    done = False
-                    for j in range(n):
-                        a[i, j] /= f
-                        a[j, i] *= f
-                    d[i] *= f
-            if done:
-                break
-        # balanced X: D^-1 X D, the input columns unscaled
-        norm = 0.0
-        for i in range(n):
-            for q in range(size):
-                x[i, q] = blocks[g, i, q] * (d[q] if q < n else 1.0) / d[i]
-        for q in range(size):
-            column = 0.0
-            for i in range(n):
-                column += abs(x[i, q])
-            norm = max(norm, column)
-        squarings = 0
-        while norm > 0.5:
-            norm /= 2.0
-            squarings += 1
-        scale = 1.0
-        for _ in range(squarings):
-            scale *= 0.5
-        terms = 1
-        bound = norm
-        while bound > 1e-17 and terms < 40:
-            terms += 1
-            bound *= norm / terms
-        # top rows of exp(X / 2^s) = I + X + X^2 / 2 + ...
-        for i in range(n):
-            for q in range(size):
-                x[i, q] *= scale
-                term[i, q] = x[i, q]
-                top[i, q] = x[i, q] + (1.0 if i == q else 0.0)
-        for k in range(2, terms + 1):
-            for i in range(n):
-                for q in range(size):
-                    nxt[i, q] = 0.0
-                for p in range(n):
-                    coefficient = term[i, p] / k
-                    for q in range(size):
-                        nxt[i, q] += coefficient * x[p, q]
-            for i in range(n):
-                for q in range(size):
-                    term[i, q] = nxt[i, q]
-                    top[i, q] += nxt[i, q]
-        # squaring: the rows below n are [0, I], so top <- top[:, :n] @ top + [0, top[:, n:]]
-        for _ in range(squarings):
-            for i in range(n):
-                for q in range(size):
-                    nxt[i, q] = top[i, q] if q >= n else 0.0
-                for p in range(n):
-                    coefficient = top[i, p]
-                    for q in range(size):
-                        nxt[i, q] += coefficient * top[p, q]
-            for i in range(n):
-                for q in range(size):
-                    top[i, q] = nxt[i, q]
-        for i in range(size):
-            out[g, i, i] = 1.0
-        for i in range(n):
-            for q in range(size):
-                out[g, i, q] = top[i, q] * d[i] / (d[q] if q < n else 1.0)
-    return out

@@ -20,7 +20,8 @@ from ..errors import AnalysisError, ModelError
 from ..models.controller import CascadeController
 from ..models.plant import COULOMB, KIND_NAMES, MODE_NAMES, PIECEWISE_LINEAR, Plant, derivatives
 from ..models.trajectory import Constant
-from ._discrete import guard_rows, guard_rows_none, sparse_rows, zoh_tables, zoh_tables_none
+from ._discrete import (ElementArrays, element_arrays, element_rows, guard_rows, guard_rows_none, sparse_rows, zoh_tables,
+                        zoh_tables_none)
 
 ZOH_MAX_MODES = 729
 OMEGA_H = 0.3  # RK4 sub-step from the fastest eigenvalue: |lambda| * h_sub <= 0.3
@@ -114,26 +115,12 @@ class SolverOptions:
     variable_method: str = "LSODA"
 
 
-def _element_arrays(plant: Plant):
-    elements = plant.elements
-    n = plant.order
-    count = len(elements)
-    kind = np.array([e.kind for e in elements], dtype=np.int64)
-    pos = np.zeros((count, n))
-    vel = np.zeros((count, n))
-    inj = np.zeros((count, n))
-    par = np.zeros((count, 4))
-    for j, e in enumerate(elements):
-        pos[j], vel[j], inj[j] = e.pos, e.vel, e.inj
-        par[j] = [p if np.isfinite(p) else (1e300 if p > 0 else -1e300) for p in e.params]
-    return kind, pos, vel, inj, par
-
-
-def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray) -> np.ndarray:
-    """Modes consistent with the initial state (a contact at rest sticks if it can)."""
+def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray, elements: ElementArrays | None = None) -> np.ndarray:
+    """Modes consistent with the initial state (a contact at rest sticks if it can);
+    ``elements``: :func:`element_arrays` of the plant, if at hand."""
     from . import _kernel
 
-    kind, pos, vel, inj, par = _element_arrays(plant)
+    arrays = element_arrays(plant) if elements is None else elements
     mode = np.zeros(len(plant.elements), dtype=np.int64)
     for j, e in enumerate(plant.elements):
         s, r = float(e.pos @ x0), float(e.vel @ x0)
@@ -148,7 +135,7 @@ def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray) -> np.ndarray:
     phireq = np.empty(max(len(mode), 1))
     mask = np.zeros(max(len(mode), 1), dtype=np.int64)
     _kernel.switch_modes(x, np.asarray(w0, float), mode, mask, np.ascontiguousarray(plant.a), np.ascontiguousarray(plant.b),
-                         kind, pos, vel, inj, par, f, phireq)
+                         arrays.kind, arrays.pos, arrays.vel, arrays.inj, arrays.par, f, phireq)
     return mode
 
 
@@ -165,12 +152,24 @@ def _fastest_rate(plant: Plant) -> float:
     return max(rate, 1e-12)
 
 
-def _signals_on(grid: np.ndarray, reference, disturbances, plant: Plant):
-    ref = np.column_stack(reference.sample(grid))
-    dist = np.zeros((len(grid), len(plant.disturbance_names)))
-    offset = np.zeros(len(grid))
+def _sampled(signal, h: float, count: int) -> np.ndarray:
+    """(count, 3): value, rate and acceleration of a signal at t_k = k h. Piecewise-polynomial
+    signals (moves) are evaluated in one compiled pass, others by their own ``sample``."""
+    pieces = getattr(signal, "pieces", None)
+    if pieces is not None:
+        from . import _tables
+
+        return _tables.sample_pieces(pieces(), h, count)
+    return np.column_stack(signal.sample(np.arange(count) * h))
+
+
+def _signals_on(h: float, count: int, reference, disturbances, plant: Plant):
+    """Reference (count, 3), disturbance inputs (count, n_d) and command offset (count,) on the ticks."""
+    ref = _sampled(reference, h, count)
+    dist = np.zeros((count, len(plant.disturbance_names)))
+    offset = np.zeros(count)
     for target, signal in disturbances:
-        values = signal.sample(grid)[0]
+        values = _sampled(signal, h, count)[:, 0]
         if target == "command":
             offset += values
         else:
@@ -299,16 +298,16 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     if n_total < 1:
         raise AnalysisError(f"duration {duration:g} s is shorter than one sample ({h:g} s)")
     rec_every = 1 if output_step is None else max(1, int(round(output_step / h)))
-    grid = np.arange(n_total + 1) * h
-    ref, dist, offset = _signals_on(grid, reference, disturbances, plant)
+    ref, dist, offset = _signals_on(h, n_total + 1, reference, disturbances, plant)
     method = solver.method
     pwl = plant.smooth
     if method == "zoh" and not pwl:
         raise AnalysisError("method 'zoh' needs a piecewise-linear plant; this one has smooth non-linear elements (use rk4 or auto)")
-    use_zoh = method in ("auto", "zoh") and pwl and plant.mode_count() <= ZOH_MAX_MODES
+    elements = element_arrays(plant)
+    use_zoh = method in ("auto", "zoh") and pwl and elements.mode_count <= ZOH_MAX_MODES
     if method == "zoh" and not use_zoh:
-        raise AnalysisError(f"too many mode combinations ({plant.mode_count()}) for exact propagation; use rk4")
-    exact_events = use_zoh and plant.mode_count() <= EXACT_EVENT_MAX_MODES and len(plant.elements) > 0
+        raise AnalysisError(f"too many mode combinations ({elements.mode_count}) for exact propagation; use rk4")
+    exact_events = use_zoh and elements.mode_count <= EXACT_EVENT_MAX_MODES and len(plant.elements) > 0
     if solver.substeps:
         nsub = solver.substeps
     elif use_zoh and (exact_events or not plant.elements):
@@ -317,20 +316,19 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
         nsub = max(2, int(math.ceil(h * _fastest_rate(plant) / OMEGA_H)))
     a = np.ascontiguousarray(plant.a)
     b = np.ascontiguousarray(plant.b)
-    kind, pos, vel, inj, par = _element_arrays(plant)
+    kind, pos, vel, inj, par, radix = elements.kind, elements.pos, elements.vel, elements.inj, elements.par, elements.radix
     levels = EVENT_LEVELS if exact_events else 0
     n, n_w = plant.order, b.shape[1]
     if use_zoh:
-        tables = zoh_tables(plant, h, levels)
-        guards = guard_rows(plant, par, tables.hold)
+        tables = zoh_tables(plant, h, levels, elements)
+        guards = guard_rows(plant, elements, tables.hold)
     else:  # RK4 every sample: the kernel reads no tables
         tables, guards = zoh_tables_none(plant), guard_rows_none()
-    radix = plant.radix()
     ip, fp, rows = _controller_params(controller, plant, h, use_zoh, nsub, rec_every, n_total)
     ip[k.I_LEVELS] = levels
     ip[k.I_EXACT_EVENTS] = 1 if exact_events else 0
     w0 = np.zeros(n_w)
-    mode = initial_modes(plant, x0, w0)
+    mode = initial_modes(plant, x0, w0, elements)
     xw = np.concatenate([x0, w0])
     if controller is not None and controller.speed.from_position is not None:
         # position history consistent with the initial velocity, so the derived speed starts right
@@ -350,9 +348,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     c_rec = np.empty((n_rec, k.N_INTERNAL))
     stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
     rows_i, rows_v, rows_n = sparse_rows(rows)
-    el_rows = np.zeros((2 * len(plant.elements), n))
-    el_rows[0::2], el_rows[1::2] = pos, vel
-    el_i, el_v, el_n = sparse_rows(el_rows)
+    el_i, el_v, el_n = element_rows(elements)
     args = (xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
             el_i, el_v, el_n, radix, tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
             tables.step_c, guards.count, guards.hold, guards.sign,
@@ -387,21 +383,23 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
             method_name += f", RK4 ({nsub} sub-steps) with event bisection at mode changes"
     else:
         method_name = f"RK4, {nsub} sub-steps per sample, event location by bisection"
-    time_grid = grid[::rec_every][:n_rec]
+    time_grid = np.arange(0, n_total + 1, rec_every) * h  # the recorded ticks
     notes = []
     if stats[0]:
         notes.append(f"in {int(stats[0])} sample(s) a friction contact chattered at its breakaway force (stiff parts "
                      "vibrating while the force hovers at the limit); it was held stuck at the limit for the rest of "
                      "those samples")
-    result = _assemble(plant, controller, name, time_grid, x_rec, w_rec, m_rec, c_rec, duration, notes=notes,
+    result = _assemble(plant, controller, name, time_grid, x_rec, w_rec, m_rec, ref[::rec_every, :2], c_rec, duration, notes=notes,
                        steps=n_total, events=events, method=method_name, sample_time=h,
                        substeps=nsub if (not use_zoh or (plant.elements and not exact_events)) else None, start=start,
                        jit_seconds=jit_seconds, integration_seconds=integration_seconds)
     return result
 
 
-def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, duration, *, steps, events, method,
+def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, r_rec, c_rec, duration, *, steps, events, method,
               sample_time, substeps, start, notes=(), jit_seconds=0.0, integration_seconds=0.0):
+    """Named signals from the records: states, inputs, modes, reference (value, rate) ``r_rec``
+    and the controller internals ``c_rec`` (columns :data:`._kernel.INTERNAL_NAMES`)."""
     integrated = time.perf_counter()
     f_rec, phi_rec = derivatives(plant, x_rec, w_rec, m_rec)
     signals: dict[str, Signal] = {}
@@ -450,21 +448,21 @@ def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, c_rec, dur
             speed_unit += "/s"
         if controller.position is not None:
             position_unit = output_unit(controller.position.output)
-            add("position_reference", position_unit, c_rec[:, 0], "position set-point")
-            add("position_reference_rate", f"{position_unit}/s", c_rec[:, 1], "set-point velocity")
-            add("position_measured", position_unit, c_rec[:, 2], "position feedback (quantized)")
-            add("position_error", position_unit, c_rec[:, 0] - c_rec[:, 2], "set-point minus feedback")
+            add("position_reference", position_unit, r_rec[:, 0], "position set-point")
+            add("position_reference_rate", f"{position_unit}/s", r_rec[:, 1], "set-point velocity")
+            add("position_measured", position_unit, c_rec[:, 0], "position feedback (quantized)")
+            add("position_error", position_unit, r_rec[:, 0] - c_rec[:, 0], "set-point minus feedback")
         else:
-            add("speed_reference", speed_unit, c_rec[:, 0], "speed set-point")
-        add("speed_setpoint", speed_unit, c_rec[:, 3] if controller.position is not None else c_rec[:, 0], "speed loop set-point")
-        add("speed_measured", speed_unit, c_rec[:, 4], "speed feedback")
+            add("speed_reference", speed_unit, r_rec[:, 0], "speed set-point")
+        add("speed_setpoint", speed_unit, c_rec[:, 1] if controller.position is not None else r_rec[:, 0], "speed loop set-point")
+        add("speed_measured", speed_unit, c_rec[:, 2], "speed feedback")
         if controller.speed.structure != "P":
-            add("speed_integrator", actuator.command_unit if controller.current is None else "A", c_rec[:, 5], "speed loop integral term")
-        add("command_unsaturated", actuator.command_unit, c_rec[:, 6], "controller output before saturation")
+            add("speed_integrator", actuator.command_unit if controller.current is None else "A", c_rec[:, 3], "speed loop integral term")
+        add("command_unsaturated", actuator.command_unit, c_rec[:, 4], "controller output before saturation")
         if controller.current is not None:
-            add("current_setpoint", "A", c_rec[:, 9], "current loop set-point")
+            add("current_setpoint", "A", c_rec[:, 5], "current loop set-point")
     else:
-        add("reference", "", c_rec[:, 0], "open-loop command signal")
+        add("reference", "", r_rec[:, 0], "open-loop command signal")
     wall = integrated - start
     return SimulationResult(name=name, time=np.asarray(t, float), signals=signals, simulated_time_s=float(duration),
                             wall_time_s=wall, steps=int(steps), events=int(events), method=method,
@@ -482,7 +480,8 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
     jit_seconds = k.ensure_loaded()
     start = time.perf_counter()
     n = plant.order
-    kind, pos, vel, inj, par = _element_arrays(plant)
+    elements = element_arrays(plant)
+    kind, pos, vel, inj, par = elements.kind, elements.pos, elements.vel, elements.inj, elements.par
     a = np.ascontiguousarray(plant.a)
     b = np.ascontiguousarray(plant.b)
     actuator = plant.actuator
@@ -523,14 +522,13 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
         x = z[:n]
         r, d, off = inputs(t)
         lo, hi = limits(x)
-        internals = np.zeros(k.N_INTERNAL)
+        internals = np.zeros(2 + k.N_INTERNAL)  # reference, its rate, then the kernel's internals
         internals[0], internals[1] = r[0], r[1]
         dz = np.zeros(n_ctrl)
         if controller is None:
             u = r[0] + off
             internals[6] = u
             cmd = min(max(u, lo), hi)
-            internals[7] = internals[8] = cmd
             return cmd, d, dz, internals
         p, v, c = controller.position, controller.speed, controller.current
         vm = float(v.row @ x)
@@ -557,7 +555,7 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
             uv = c.kp * ei + z[n + 1] + off
             if not ((uv > hi and ei > 0) or (uv < lo and ei < 0)):
                 dz[1] = c.kp / c.ti * ei
-            internals[9] = iset
+            internals[7] = iset
             u_out = uv
         else:
             u_out = u + off
@@ -565,7 +563,6 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
                 dz[0] = v.kp / v.ti * e
         internals[6] = u_out
         cmd = min(max(u_out, lo), hi)
-        internals[7] = internals[8] = cmd
         return cmd, d, dz, internals
 
     f = np.empty(n)
@@ -662,7 +659,7 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
     t_all, z_all, m_all = t_all[keep], z_all[keep], m_all[keep]
     x_rec = np.ascontiguousarray(z_all[:, :n])
     w_rec = np.zeros((len(t_all), b.shape[1]))
-    c_rec = np.zeros((len(t_all), k.N_INTERNAL))
+    c_rec = np.zeros((len(t_all), 2 + k.N_INTERNAL))
     integration_seconds = time.perf_counter() - solver_start
     for i, (ti, zi) in enumerate(zip(t_all, z_all)):
         cmd, d, _, internals = law(ti, zi)
@@ -670,7 +667,7 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
         w_rec[i, 1:] = d
         c_rec[i] = internals
     method = f"variable-step {solver.variable_method} (rtol {solver.rtol:g}, atol {solver.atol:g}), restarted at mode events"
-    return _assemble(plant, controller, name, t_all, x_rec, w_rec, m_all, c_rec, duration, steps=steps,
+    return _assemble(plant, controller, name, t_all, x_rec, w_rec, m_all, c_rec[:, :2], c_rec[:, 2:], duration, steps=steps,
                      events=events, method=method, sample_time=None, substeps=None, start=start, jit_seconds=jit_seconds,
                      integration_seconds=integration_seconds)
 

@@ -144,7 +144,11 @@ class Plant:
             elif element.kind == END_STOP and code != 0:
                 k, c, lower, upper = element.params
                 a -= np.outer(element.inj, k * element.pos + c * element.vel)
-                e += element.inj * k * (upper if code == 1 else lower)
+                rest = upper if code == 1 else lower
+                if np.isfinite(rest):
+                    e += element.inj * k * rest
+                else:  # in contact with a stop that is not there: a mode never entered
+                    e = np.full(self.order, np.nan)
         if stuck:
             g = np.column_stack([self.elements[j].inj for j in stuck])
             r = np.vstack([self.elements[j].vel for j in stuck])

@@ -83,14 +83,23 @@ class PiecewiseJerk:
             t0 += duration
         return rows, (t0, p)
 
-    def sample(self, t: np.ndarray) -> Triple:
+    def pieces(self) -> np.ndarray:
+        """The move as polynomial pieces, one row ``(t0, p0, v0, a0, jerk)`` each, in increasing t0:
+        from t0 on (to the next row's t0) the value is ``p0 + v0 tau + a0 tau^2 / 2 + jerk tau^3 / 6``,
+        ``tau = t - t0``. The first row is the rest before the start (its tau is taken as 0), the
+        last the rest after the end. Samplers of long grids (the simulator) evaluate these."""
         rows, (t_end, p_end) = self._boundaries()
-        t = np.asarray(t, dtype=float)
         if not rows:
+            return np.array([(self.time - 1e300, self.start, 0.0, 0.0, 0.0)])
+        # before the start and after the end the move is at rest: two extra constant segments
+        return np.array([(self.time - 1e300, self.start, 0.0, 0.0, 0.0)] + rows + [(t_end, p_end, 0.0, 0.0, 0.0)])
+
+    def sample(self, t: np.ndarray) -> Triple:
+        t = np.asarray(t, dtype=float)
+        if not self.segments:
             z = np.zeros_like(t)
             return z + self.start, z, z.copy()
-        # before the start and after the end the move is at rest: two extra constant segments
-        table = [(self.time - 1e300, self.start, 0.0, 0.0, 0.0)] + rows + [(t_end, p_end, 0.0, 0.0, 0.0)]
+        table = [tuple(row) for row in self.pieces().tolist()]
         if t.ndim == 1 and t.size > 1 and t[0] <= t[-1] and np.all(t[1:] >= t[:-1]):
             return self._sample_sorted(t, table)
         table = np.array(table)

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from mechsim.analysis import _kernel
-from mechsim.analysis._discrete import guard_rows, sparse_rows, zoh_tables
-from mechsim.analysis.simulate import _element_arrays, simulate
+from mechsim.analysis import _kernel, _tables
+from mechsim.analysis._discrete import element_arrays, element_rows, guard_rows, mode_affines, zoh_tables
+from mechsim.errors import ModelError
+from mechsim.analysis.simulate import simulate
 from mechsim.case import load_case
 from mechsim.models import trajectory
 from mechsim.models.trajectory import end_time
@@ -46,6 +47,38 @@ def test_hold_maps_match_scipy_expm(stem):
         np.testing.assert_array_equal(tables.step_t[m], np.concatenate([tables.phi[m, -1], tables.gamma[m, -1]], axis=1).T)
 
 
+@pytest.mark.parametrize("stem", ["sicomat_5m4s_axis", "aew_radar_scanner", "emps"])
+def test_compiled_mode_algebra_is_the_plant_definition(stem):
+    """The compiled [A_m, B_m, e_m] and holding rows of every mode against Plant.affine and
+    Plant.holding_rows (numpy, the readable definition), to 1e-12 of the largest entry."""
+    (plant, *_), _ = case_setup(stem)
+    aff, hold, key = mode_affines(plant, element_arrays(plant))
+    n, n_w = plant.order, plant.b.shape[1]
+    by_key = {}
+    for vector in plant.all_modes():
+        m = plant.mode_index(vector)
+        a, b, e = plant.affine(vector)
+        want = np.hstack([a, b, e[:, None]])
+        np.testing.assert_allclose(aff[m], want, rtol=0, atol=1e-12 * np.max(np.abs(want)), err_msg=str(vector))
+        rows = plant.holding_rows(vector)
+        np.testing.assert_allclose(hold[m], rows, rtol=0, atol=1e-12 * max(np.max(np.abs(rows)), 1e-300), err_msg=str(vector))
+        # modes sharing a key share (A, B) exactly: they share one exponential
+        by_key.setdefault(int(key[m]), []).append(m)
+    for members in by_key.values():
+        for m in members[1:]:
+            np.testing.assert_array_equal(aff[m, :, : n + n_w], aff[members[0], :, : n + n_w])
+
+
+def test_two_stuck_contacts_on_one_motion_are_reported():
+    """Two friction contacts on the same body make (R G) singular when both stick."""
+    from dataclasses import replace
+
+    (plant, *_), _ = case_setup("emps")
+    twin = replace(plant, elements=plant.elements + (replace(plant.elements[0], name="twin"),))
+    with pytest.raises(ModelError, match="lock the same motion"):
+        mode_affines(twin, element_arrays(twin))
+
+
 def _guards_say_consistent(guards, m, xw):
     for g in range(guards.count[m]):
         s = guards.c0[m, g]
@@ -62,12 +95,11 @@ def test_guard_rows_judge_states_like_the_element_tests():
     """Random states near every guard of the radar scanner (Coulomb friction, backlash, end stops):
     the per-mode guard rows and the kernel's element-by-element tests give the same verdict."""
     (plant, controller, *_), _ = case_setup("aew_radar_scanner")
-    kind, pos, vel, inj, par = _element_arrays(plant)
+    elements = element_arrays(plant)
+    kind, par = elements.kind, elements.par
     tables = zoh_tables(plant, controller.base_period, 0)
-    guards = guard_rows(plant, par, tables.hold)
-    el_rows = np.zeros((2 * len(plant.elements), plant.order))
-    el_rows[0::2], el_rows[1::2] = pos, vel
-    el_i, el_v, el_n = sparse_rows(el_rows)
+    guards = guard_rows(plant, elements, tables.hold)
+    el_i, el_v, el_n = element_rows(elements)
     rng = np.random.default_rng(7)
     n, n_w = plant.order, plant.b.shape[1]
     # scale states so that positions land near the gaps and limits and rates near zero
@@ -96,6 +128,19 @@ def test_piecewise_jerk_sorted_grid_path_is_the_general_one():
         np.testing.assert_array_equal(a[shuffled], b)
 
 
+@pytest.mark.parametrize("move", [
+    trajectory.jerk_limited(0.3, 0.5, 3.0, 40.0, time=0.01, start=0.02),
+    trajectory.trapezoid(-0.1, 0.2, 2.0, time=0.0),
+    trajectory.trapezoid(0.0, 0.2, 2.0, start=0.5),
+])
+def test_compiled_sampling_of_moves_is_their_sample(move):
+    """The simulator's one-pass sampling of a move on the tick grid gives exactly move.sample."""
+    h, count = 1.0 / 8000, 12001
+    got = _tables.sample_pieces(move.pieces(), h, count)
+    for column, want in enumerate(move.sample(np.arange(count) * h)):
+        np.testing.assert_array_equal(got[:, column], want)
+
+
 def test_chunked_recording_matches_one_run():
     """A long run is done in chunks when progress is reported; with a recording step that does not
     divide the chunk the records must still line up with an uninterrupted run."""
@@ -118,7 +163,7 @@ def test_first_simulation_compiles_nothing_inside_its_clock():
 
     code = """
 import numba, numpy as np
-from mechsim.analysis import _kernel
+from mechsim.analysis import _kernel, _tables
 from mechsim.case import load_case
 from mechsim.pipeline import build, simulation_setup
 from mechsim.analysis.simulate import simulate

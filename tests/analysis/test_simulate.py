@@ -225,6 +225,35 @@ def test_no_chattering_or_drift_at_zero_velocity():
     assert result.events <= 2
 
 
+@pytest.mark.parametrize("side", [1.0, -1.0])
+@pytest.mark.parametrize("method", ["zoh", "rk4"])
+def test_one_sided_end_stop_static_equilibrium(method, side):
+    """A force pushes a block into an end stop that has a limit on that side only: it comes to
+    rest at the limit + F/k (the mode at the other side does not exist; its tables must not
+    spoil the others)."""
+    limit = "max: 0.01" if side > 0 else "min: -0.01"
+    text = f"""
+model:
+  type: lumped
+  bodies: [{{name: block, mass: 1.0}}]
+  inputs: [{{name: F, force_on: block}}]
+  outputs: [{{name: x, position_of: block}}]
+  end_stops: [{{body: block, {limit}, stiffness: 1.0e5, damping: 200.0}}]
+analyses:
+  simulate:
+    duration: 0.5
+    output_step: 0.001
+    disturbances:
+      - {{input: F, signal: {{type: constant, value: {10.0 * side}}}}}
+"""
+    result = run_text(text, method=method)
+    assert np.all(np.isfinite(result["x:block"]))
+    np.testing.assert_allclose(result["x:block"][-1], side * (0.01 + 10.0 / 1.0e5), rtol=0, atol=1e-10)
+    # free flight until contact: x = F t^2 / (2 m)
+    free = result.time < math.sqrt(2 * 0.01 / 10.0) - 1e-3
+    np.testing.assert_allclose(result["x:block"][free], side * 5.0 * result.time[free] ** 2, rtol=1e-9, atol=1e-15)
+
+
 # ---------------------------------------------------------------- delays and quantization
 def test_computation_delay_shifts_the_command():
     """With a one-sample delay the actuator receives each command one sample after it is computed."""

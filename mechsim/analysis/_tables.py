@@ -1,0 +1,519 @@
+"""Compiled builders of the sampled-data engine's inputs (see :mod:`mechsim.analysis._discrete`).
+
+Every mode's affine dynamics, holding forces, exact zero-order-hold maps and guard rows, built in
+one compiled call each, and piecewise-polynomial references sampled on the tick grid. The readable definition of the mode algebra is
+:meth:`mechsim.models.plant.Plant.affine` / :meth:`~mechsim.models.plant.Plant.holding_rows`;
+the builders here compute the same (tested to 1e-12) because building them with numpy calls on
+11 x 11 matrices cost ~0.5 ms per simulation, more than half the 5M4S axis loop itself.
+
+A mode index m is the mixed-radix number of the element codes: code_j = (m // radix_j) % 3 for
+a piecewise-linear element (radix_j > 0), 0 for a smooth one (:meth:`Plant.radix`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..models.plant import BACKLASH, COULOMB, END_STOP
+from ._discrete import HOLD_MARGIN
+from ._jit import jit
+
+SINGULAR_CONTACTS = 1  # status: two stuck contacts lock the same motion
+
+
+@jit
+def _solve_in_place(mat, rhs, count):
+    """Solve ``mat[:count, :count] X = rhs[:count]`` by Gaussian elimination with partial
+    pivoting; X overwrites rhs. False when the matrix is singular."""
+    width = rhs.shape[1]
+    scale = 0.0
+    for i in range(count):
+        for j in range(count):
+            scale = max(scale, abs(mat[i, j]))
+    for col in range(count):
+        pivot = col
+        for i in range(col + 1, count):
+            if abs(mat[i, col]) > abs(mat[pivot, col]):
+                pivot = i
+        if abs(mat[pivot, col]) <= 1e-13 * scale:
+            return False
+        if pivot != col:
+            for j in range(count):
+                mat[col, j], mat[pivot, j] = mat[pivot, j], mat[col, j]
+            for j in range(width):
+                rhs[col, j], rhs[pivot, j] = rhs[pivot, j], rhs[col, j]
+        for i in range(col + 1, count):
+            factor = mat[i, col] / mat[col, col]
+            for j in range(col, count):
+                mat[i, j] -= factor * mat[col, j]
+            for j in range(width):
+                rhs[i, j] -= factor * rhs[col, j]
+    for col in range(count - 1, -1, -1):
+        for j in range(width):
+            total = rhs[col, j]
+            for p in range(col + 1, count):
+                total -= mat[col, p] * rhs[p, j]
+            rhs[col, j] = total / mat[col, col]
+    return True
+
+
+@jit
+def mode_affines(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count):
+    """``[A_m, B_m, e_m]`` of every mode (count, n, n + n_w + 1), the holding rows of its stuck
+    Coulomb contacts (count, elements, n + n_w + 1: ``phi_req_j = -row @ [x, w, 1]``), a key per
+    mode that is equal for modes with the same (A_m, B_m), and a status (0, or SINGULAR_CONTACTS).
+
+    Per mode: the unprojected dynamics f = A_u x + B_u w + e_u (contacts closed, sliding friction
+    added, stuck friction left out), then for the stuck contacts (injections G, rate rows R)
+    lambda = (R G)^-1 R [A_u B_u e_u] (the holding rows) and the projection
+    [A_m B_m e_m] = [A_u B_u e_u] - G lambda, which keeps R x' = 0. A mode in contact with an
+    end stop that has no limit on that side cannot be entered; its e_m is NaN (and so are its
+    affine maps), which touches no other mode: columns of the exponential do not mix."""
+    n = a.shape[0]
+    n_w = b.shape[1]
+    n_q = n + n_w
+    n_el = el_kind.shape[0]
+    aff = np.empty((count, n, n_q + 1))
+    hold = np.zeros((count, n_el, n_q + 1))
+    key = np.zeros(count, dtype=np.int64)
+    stuck = np.empty(max(n_el, 1), dtype=np.int64)
+    rg = np.empty((max(n_el, 1), max(n_el, 1)))
+    lam = np.empty((max(n_el, 1), n_q + 1))
+    for m in range(count):
+        for i in range(n):
+            for q in range(n):
+                aff[m, i, q] = a[i, q]
+            for q in range(n_w):
+                aff[m, i, n + q] = b[i, q]
+            aff[m, i, n_q] = 0.0
+        n_stuck = 0
+        bits = 0
+        for j in range(n_el):
+            kind = el_kind[j]
+            code = (m // radix[j]) % 3 if radix[j] > 0 else 0
+            if kind == COULOMB:
+                if code == 0:
+                    stuck[n_stuck] = j
+                    n_stuck += 1
+                    bits |= 1 << j
+                else:
+                    force = -el_par[j, 0] if code == 1 else el_par[j, 0]
+                    for i in range(n):
+                        aff[m, i, n_q] += el_inj[j, i] * force
+            elif (kind == BACKLASH or kind == END_STOP) and code != 0:
+                bits |= 1 << j
+                k = el_par[j, 0]
+                c = el_par[j, 1]
+                if kind == BACKLASH:
+                    rest = el_par[j, 2] if code == 1 else -el_par[j, 2]
+                else:
+                    rest = el_par[j, 3] if code == 1 else el_par[j, 2]
+                for i in range(n):
+                    g = el_inj[j, i]
+                    if g != 0.0:
+                        for q in range(n):
+                            aff[m, i, q] -= g * (k * el_pos[j, q] + c * el_vel[j, q])
+                        aff[m, i, n_q] += g * (k * rest)
+                if abs(rest) >= 1e300:  # in contact with a stop that is not there: never entered
+                    for i in range(n):
+                        aff[m, i, n_q] = np.nan
+        key[m] = bits
+        if n_stuck == 0:
+            continue
+        for p in range(n_stuck):
+            for r in range(n_stuck):
+                total = 0.0
+                for i in range(n):
+                    total += el_vel[stuck[p], i] * el_inj[stuck[r], i]
+                rg[p, r] = total
+            for q in range(n_q + 1):
+                total = 0.0
+                for i in range(n):
+                    total += el_vel[stuck[p], i] * aff[m, i, q]
+                lam[p, q] = total
+        if not _solve_in_place(rg, lam, n_stuck):
+            return aff, hold, key, SINGULAR_CONTACTS
+        for p in range(n_stuck):
+            j = stuck[p]
+            for q in range(n_q + 1):
+                hold[m, j, q] = lam[p, q]
+            for i in range(n):
+                g = el_inj[j, i]
+                if g != 0.0:
+                    for q in range(n_q + 1):
+                        aff[m, i, q] -= g * lam[p, q]
+    return aff, hold, key, 0
+
+
+@jit
+def zoh_maps(aff, key, n, h, levels):
+    """Exact hold maps of every mode over ``h / 2^(levels - l)``, l = 0 .. levels:
+    (phi, gamma, affine, step_t, step_c) as in :class:`mechsim.analysis._discrete.ZohTables`.
+
+    Modes with the same key (same A_m, B_m: only the affine term differs, e.g. a contact sliding
+    either way) share one exponential of ``[[A, B, E], [0, 0, 0]] tau`` with one column of E each.
+    Two chains of squarings, from direct exponentials at the finest level and half way: each
+    squaring doubles the rounding already there (one chain of 20 left 2.4e-11 in Phi over the
+    5M4S sample); with at most levels - levels // 2 squarings the error stays at ~1e-14."""
+    count = aff.shape[0]
+    n_q = aff.shape[2] - 1
+    n_w = n_q - n
+    group_of = np.empty(count, dtype=np.int64)
+    column = np.empty(count, dtype=np.int64)
+    group_key = np.empty(count, dtype=np.int64)
+    leader = np.empty(count, dtype=np.int64)
+    members = np.zeros(count, dtype=np.int64)
+    n_groups = 0
+    for m in range(count):
+        g = -1
+        for candidate in range(n_groups):
+            if group_key[candidate] == key[m]:
+                g = candidate
+                break
+        if g < 0:
+            g = n_groups
+            group_key[g] = key[m]
+            leader[g] = m
+            n_groups += 1
+        group_of[m] = g
+        column[m] = n_q + members[g]
+        members[g] += 1
+    width = 1
+    for g in range(n_groups):
+        width = max(width, members[g])
+    size = n_q + width
+    generator = np.zeros((n_groups, size, size))
+    for g in range(n_groups):
+        for i in range(n):
+            for q in range(n_q):
+                generator[g, i, q] = aff[leader[g], i, q]
+    for m in range(count):
+        for i in range(n):
+            generator[group_of[m], i, column[m]] = aff[m, i, n_q]
+    phi = np.empty((count, levels + 1, n, n))
+    gamma = np.empty((count, levels + 1, n, n_w))
+    affine = np.empty((count, levels + 1, n))
+    middle = levels // 2
+    for chain in range(2):
+        first = 0 if chain == 0 else middle
+        last = middle - 1 if chain == 0 else levels
+        if first > last:
+            continue
+        power = expm_top(generator, n, h / 2.0 ** (levels - first))
+        square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine)
+    step_t = np.empty((count, n_q, n))
+    step_c = np.empty((count, n))
+    for m in range(count):
+        for i in range(n):
+            for q in range(n):
+                step_t[m, q, i] = phi[m, levels, i, q]
+            for q in range(n_w):
+                step_t[m, n + q, i] = gamma[m, levels, i, q]
+            step_c[m, i] = affine[m, levels, i]
+    return phi, gamma, affine, step_t, step_c
+
+
+@jit
+def _square_top(top, nxt, n, size):
+    """``top <- top[:, :n] @ top + [0, top[:, n:]]``: the square of ``[[top], [0, I]]``, top rows only."""
+    for i in range(n):
+        for q in range(size):
+            nxt[i, q] = top[i, q] if q >= n else 0.0
+        for p in range(n):
+            coefficient = top[i, p]
+            for q in range(size):
+                nxt[i, q] += coefficient * top[p, q]
+    for i in range(n):
+        for q in range(size):
+            top[i, q] = nxt[i, q]
+
+
+@jit
+def square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine):
+    """Fill the hold maps of levels first .. last from ``power[g] = expm(M_g tau_first)``.
+
+    ``M_g = [[A, B, E], [0, 0, 0]]``, so its exponential is ``[[Phi, Gamma, G], [0, I, 0]]`` and a
+    square only needs the top block rows: ``Phi^2``, ``Phi Gamma + Gamma``, ``Phi G + G``. Mode m
+    reads group ``group_of[m]`` and its affine column ``column[m]``. ``power`` holds the top rows
+    (groups, n, size) and is squared in place."""
+    n_groups = power.shape[0]
+    size = power.shape[2]
+    nxt = np.empty((n, size))
+    for level in range(first, last + 1):
+        for m in range(group_of.shape[0]):
+            g = group_of[m]
+            c = column[m]
+            for i in range(n):
+                for q in range(n):
+                    phi[m, level, i, q] = power[g, i, q]
+                for q in range(n_w):
+                    gamma[m, level, i, q] = power[g, i, n + q]
+                affine[m, level, i] = power[g, i, c]
+        if level == last:
+            break
+        for g in range(n_groups):
+            _square_top(power[g], nxt, n, size)
+
+
+@jit
+def _balance(a, n):
+    """Powers of two d with D^-1 A D balanced (Parlett-Reinsch); exact, it only moves exponents."""
+    d = np.ones(n)
+    for _sweep in range(100):
+        done = True
+        for i in range(n):
+            c = 0.0
+            r = 0.0
+            for j in range(n):
+                if j != i:
+                    c += abs(a[j, i])
+                    r += abs(a[i, j])
+            if c == 0.0 or r == 0.0:
+                continue
+            f = 1.0
+            total = c + r
+            while c < r / 2.0:
+                f *= 2.0
+                c *= 4.0
+            while c > r * 2.0:
+                f /= 2.0
+                c /= 4.0
+            if (c + r) / f < 0.95 * total:
+                done = False
+                for j in range(n):
+                    a[i, j] /= f
+                    a[j, i] *= f
+                d[i] *= f
+        if done:
+            break
+    return d
+
+
+@jit
+def expm_top(generators, n, tau):
+    """Top n rows of ``expm(X tau)`` for each ``X = [[A, B, E], [0, 0, 0]]`` in ``generators``
+    (groups, size, size; rows below n zero): (groups, n, size). The rows below are ``[0, I]``.
+
+    Balancing, scaling and squaring with a Taylor series: A is balanced by powers of two
+    (Parlett-Reinsch, exact similarity), the balanced X tau divided by 2^s so that its 1-norm is
+    at most 1/2, the series summed until the next term bound ``|X|^(K+1) / (K+1)!`` is below
+    1e-17, then squared s times, all on the n non-zero rows. Balancing matters: the stiff springs
+    of the 5M4S axis give |X tau|_1 = 8e5 over one 8 kHz sample, 10 once balanced (5 squarings
+    instead of 21, each adding its rounding). Agrees with scipy.linalg.expm to ~1e-15 relative."""
+    n_groups = generators.shape[0]
+    size = generators.shape[2]
+    out = np.empty((n_groups, n, size))
+    a = np.empty((n, n))
+    x = np.empty((n, size))
+    term = np.empty((n, size))
+    nxt = np.empty((n, size))
+    top = np.empty((n, size))
+    for g in range(n_groups):
+        for i in range(n):
+            for q in range(n):
+                a[i, q] = generators[g, i, q]
+        d = _balance(a, n)
+        # balanced X tau: D^-1 X D tau, the input columns unscaled
+        for i in range(n):
+            for q in range(size):
+                x[i, q] = generators[g, i, q] * tau * (d[q] if q < n else 1.0) / d[i]
+        norm = 0.0
+        for q in range(size):
+            column = 0.0
+            for i in range(n):
+                column += abs(x[i, q])
+            if np.isfinite(column):  # a NaN affine column (a mode never entered) stays in its column
+                norm = max(norm, column)
+        squarings = 0
+        while norm > 0.5:
+            norm /= 2.0
+            squarings += 1
+        scale = 1.0
+        for _ in range(squarings):
+            scale *= 0.5
+        terms = 1
+        bound = norm
+        while bound > 1e-17 and terms < 40:
+            terms += 1
+            bound *= norm / terms
+        # top rows of exp(X / 2^s) = I + X + X^2 / 2 + ...
+        for i in range(n):
+            for q in range(size):
+                x[i, q] *= scale
+                term[i, q] = x[i, q]
+                top[i, q] = x[i, q] + (1.0 if i == q else 0.0)
+        for k in range(2, terms + 1):
+            for i in range(n):
+                for q in range(size):
+                    nxt[i, q] = 0.0
+                for p in range(n):
+                    coefficient = term[i, p] / k
+                    for q in range(size):
+                        nxt[i, q] += coefficient * x[p, q]
+            for i in range(n):
+                for q in range(size):
+                    term[i, q] = nxt[i, q]
+                    top[i, q] += nxt[i, q]
+        for _ in range(squarings):
+            _square_top(top, nxt, n, size)
+        for i in range(n):
+            for q in range(size):
+                out[g, i, q] = top[i, q] * d[i] / (d[q] if q < n else 1.0)
+    return out
+
+
+@jit
+def guard_tables(el_kind, el_pos, el_vel, el_par, radix, count, hold, n_w):
+    """Guard rows of every mode, laid out as :class:`mechsim.analysis._discrete.GuardRows`:
+    (count, hold, sign, thr, c0, idx, val, nnz).
+
+    Per mode the holding rows of its stuck contacts come first (element order), then the
+    geometric ones (element order). The terms of a row are its non-zeros in increasing index,
+    summed from the same start value as the kernel's element tests, so both round identically."""
+    n = el_pos.shape[1]
+    n_q = n + n_w
+    n_el = el_kind.shape[0]
+    n_rows = max(1, 2 * n_el)
+    rows = np.zeros(count, dtype=np.int64)
+    holds = np.zeros(count, dtype=np.int64)
+    sign = np.zeros((count, n_rows), dtype=np.int64)
+    thr = np.zeros((count, n_rows))
+    c0 = np.zeros((count, n_rows))
+    idx = np.zeros((count, n_rows, max(n_q, 1)), dtype=np.int64)
+    val = np.zeros((count, n_rows, max(n_q, 1)))
+    nnz = np.zeros((count, n_rows), dtype=np.int64)
+    for m in range(count):
+        g = 0
+        for j in range(n_el):
+            code = (m // radix[j]) % 3 if radix[j] > 0 else 0
+            if el_kind[j] == COULOMB and code == 0:
+                p = 0
+                for i in range(n_q):
+                    if hold[m, j, i] != 0.0:
+                        idx[m, g, p] = i
+                        val[m, g, p] = hold[m, j, i]
+                        p += 1
+                nnz[m, g] = p
+                c0[m, g] = hold[m, j, n_q]
+                sign[m, g] = 0
+                thr[m, g] = el_par[j, 1] * HOLD_MARGIN
+                g += 1
+        holds[m] = g
+        for j in range(n_el):
+            kind = el_kind[j]
+            code = (m // radix[j]) % 3 if radix[j] > 0 else 0
+            if kind == COULOMB:
+                if code == 0:
+                    continue
+                # sliding +: violated when the rate turns negative; sliding -: positive
+                g = _geometric_row(el_vel, j, n, m, g, -1 if code == 1 else 1, 0.0, sign, thr, idx, val, nnz)
+            elif kind == BACKLASH:
+                half = el_par[j, 2]
+                if code == 0:
+                    g = _geometric_row(el_pos, j, n, m, g, 0, half, sign, thr, idx, val, nnz)
+                elif code == 1:
+                    g = _geometric_row(el_pos, j, n, m, g, -1, -half, sign, thr, idx, val, nnz)
+                else:
+                    g = _geometric_row(el_pos, j, n, m, g, 1, -half, sign, thr, idx, val, nnz)
+            elif kind == END_STOP:
+                lower = el_par[j, 2]
+                upper = el_par[j, 3]
+                if code == 0:
+                    g = _geometric_row(el_pos, j, n, m, g, 1, upper, sign, thr, idx, val, nnz)
+                    g = _geometric_row(el_pos, j, n, m, g, -1, -lower, sign, thr, idx, val, nnz)
+                elif code == 1:
+                    g = _geometric_row(el_pos, j, n, m, g, -1, -upper, sign, thr, idx, val, nnz)
+                else:
+                    g = _geometric_row(el_pos, j, n, m, g, 1, lower, sign, thr, idx, val, nnz)
+        rows[m] = g
+    return rows, holds, sign, thr, c0, idx, val, nnz
+
+
+@jit
+def _geometric_row(vectors, j, n, m, g, row_sign, row_thr, sign, thr, idx, val, nnz):
+    """Row g of mode m: ``row_sign * (vectors[j] @ x) > row_thr`` is a violation. Returns g + 1."""
+    p = 0
+    for i in range(n):
+        if vectors[j, i] != 0.0:
+            idx[m, g, p] = i
+            val[m, g, p] = vectors[j, i]
+            p += 1
+    nnz[m, g] = p
+    sign[m, g] = row_sign
+    thr[m, g] = row_thr
+    return g + 1
+
+
+@jit
+def sample_pieces(pieces, h, count):
+    """(value, rate, acceleration) at t_k = k h, k = 0 .. count-1, of a signal given as polynomial
+    pieces ``(t0, p0, v0, a0, jerk)`` (:meth:`mechsim.models.trajectory.PiecewiseJerk.pieces`):
+    (count, 3). The same operations in the same order as ``PiecewiseJerk.sample``, so the values
+    are identical (tested); one pass over the grid instead of ~40 numpy passes over slices."""
+    out = np.empty((count, 3))
+    rows = pieces.shape[0]
+    piece = 0
+    for k in range(count):
+        t = k * h
+        while piece + 1 < rows and pieces[piece + 1, 0] <= t:
+            piece += 1
+        p0 = pieces[piece, 1]
+        if piece == 0:
+            out[k, 0] = p0
+            out[k, 1] = 0.0
+            out[k, 2] = 0.0
+            continue
+        tau = t - pieces[piece, 0]
+        v0 = pieces[piece, 2]
+        a0 = pieces[piece, 3]
+        jerk = pieces[piece, 4]
+        if jerk == 0.0:
+            out[k, 0] = p0 + tau * (v0 + tau * (a0 / 2))
+            out[k, 1] = v0 + tau * a0
+            out[k, 2] = a0
+        else:
+            out[k, 0] = p0 + tau * (v0 + tau * (a0 / 2 + tau * jerk / 6))
+            out[k, 1] = v0 + tau * (a0 + tau * jerk / 2)
+            out[k, 2] = a0 + jerk * tau
+    return out
+
+
+@jit
+def sparse_rows(rows):
+    """(indices, values, counts) of the non-zeros of each row, in increasing index."""
+    count, n = rows.shape
+    width = 1
+    for j in range(count):
+        nnz = 0
+        for i in range(n):
+            if rows[j, i] != 0.0:
+                nnz += 1
+        width = max(width, nnz)
+    idx = np.zeros((count, width), dtype=np.int64)
+    val = np.zeros((count, width))
+    counts = np.zeros(count, dtype=np.int64)
+    for j in range(count):
+        p = 0
+        for i in range(n):
+            if rows[j, i] != 0.0:
+                idx[j, p] = i
+                val[j, p] = rows[j, i]
+                p += 1
+        counts[j] = p
+    return idx, val, counts
+
+
+def warm_up() -> None:
+    """Load every builder from numba's cache (or compile it), before any simulation clock starts."""
+    n, n_w, n_el = 2, 1, 1
+    a = np.zeros((n, n))
+    b = np.zeros((n, n_w))
+    kind = np.zeros(n_el, dtype=np.int64)
+    vec = np.zeros((n_el, n))
+    par = np.ones((n_el, 4))
+    radix = np.ones(n_el, dtype=np.int64)
+    aff, hold, key, _ = mode_affines(a, b, kind, vec, vec, vec, par, radix, 3)
+    zoh_maps(aff, key, n, 1.0, 2)
+    guard_tables(kind, vec, vec, par, radix, 3, hold, n_w)
+    sample_pieces(np.zeros((2, 5)), 1.0, 3)
+    sparse_rows(np.zeros((2, 2)))
