@@ -18,6 +18,12 @@ from ..models.plant import Plant
 HOLD_MARGIN = 1.0 + 1e-9
 
 
+def padded_width(n_q: int) -> int:
+    """Length of the kernel's state-and-input vector [x, w, 0..] for n_q = n + n_w entries: 4, 8
+    or 12, else a multiple of 16 (the product over one sample sums columns in those groups)."""
+    return (n_q + 3) // 4 * 4 if n_q <= 12 else (n_q + 15) // 16 * 16
+
+
 @dataclass(frozen=True, eq=False)
 class ZohTables:
     """Exact zero-order-hold maps of every mode m over ``h / 2^(levels - l)``, ``l = 0 .. levels``.
@@ -32,7 +38,7 @@ class ZohTables:
     gamma: np.ndarray  # (modes, levels + 1, n, n_w)
     affine: np.ndarray  # (modes, levels + 1, n)
     hold: np.ndarray  # (modes, elements, n + n_w + 1)
-    step_t: np.ndarray  # (modes, n + n_w, n)
+    step_t: np.ndarray  # (modes, n + n_w rounded up to a multiple of 4, n); zero rows at the end
     step_c: np.ndarray  # (modes, n)
 
 
@@ -89,7 +95,8 @@ def zoh_tables(plant: Plant, h: float, levels: int, elements: ElementArrays | No
 
     elements = element_arrays(plant) if elements is None else elements
     aff, hold, key = mode_affines(plant, elements)
-    phi, gamma, affine, step_t, step_c = _tables.zoh_maps(aff, key, plant.order, h, levels)
+    width = padded_width(plant.order + plant.b.shape[1])
+    phi, gamma, affine, step_t, step_c = _tables.zoh_maps(aff, key, plant.order, h, levels, width)
     return ZohTables(phi, gamma, affine, hold, step_t, step_c)
 
 
@@ -98,7 +105,7 @@ def zoh_tables_none(plant: Plant) -> ZohTables:
     kernel reads no table then)."""
     n, n_w, n_el = plant.order, plant.b.shape[1], len(plant.elements)
     return ZohTables(np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)),
-                     np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, n + n_w, n)), np.zeros((1, n)))
+                     np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, padded_width(n + n_w), n)), np.zeros((1, n)))
 
 
 def sparse_rows(rows: np.ndarray):

@@ -499,7 +499,7 @@ def _break_away(xw, n, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, know
     ``known``: the caller's guard rows already found it cannot; the modes are settled then even
     if the right-hand side, rounded differently, puts the holding force exactly at the limit."""
     x = xw[:n]
-    w = xw[n:]
+    w = xw[n: n + b.shape[1]]  # xw is padded with zeros beyond the inputs
     n_el = el_kind.shape[0]
     f = np.empty(n)
     phireq = np.empty(max(n_el, 1))
@@ -522,9 +522,9 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
     """Advance the closed loop over ticks k_start .. k_stop-1 (controller, record, plant), recording
     every ``ip[I_REC_EVERY]`` ticks; tick ``ip[I_N_TOTAL]`` (the end) is recorded, not propagated.
 
-    ``xw = [x, w]``: the plant state followed by the inputs held over the sample, so that one
-    table ``step_t[m]`` (``[Phi_m, Gamma_m]`` transposed) propagates both and the guard rows of
-    mode m read both. The ticks themselves run in :func:`_ticks`, which contains no calls; it
+    ``xw = [x, w, 0..]``: the plant state followed by the inputs held over the sample (and zeros
+    up to a multiple of 4 entries), so that one table ``step_t[m]`` (``[Phi_m, Gamma_m]``
+    transposed, zero rows for the padding) propagates both and the guard rows of mode m read both. The ticks themselves run in :func:`_ticks`, which contains no calls; it
     stops for the rare work (mode events, a contact breaking away) done here.
     Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
     n = x_rec.shape[1]
@@ -548,7 +548,7 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
             continue
         # TICKS_EVENT: tick k is recorded; its sample crosses a guard (or is always integrated)
         x = xw[:n]
-        w = xw[n:]
+        w = xw[n: n + b.shape[1]]
         if use_zoh == 1 and ip[I_EXACT_EVENTS] == 1:
             stats[1] += 1
             count = advance_exact(x, w, mode, ip[I_LEVELS], a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v,
@@ -576,13 +576,13 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
     possible call alive around it, and a single such call site measured +18 ns a tick. With
     ``resume`` the first tick skips its controller (already done before a break-away)."""
     n = x_rec.shape[1]
-    n_w = xw.shape[0] - n
+    n_w = w_rec.shape[1]
     n_q = n + n_w
-    n_q4 = n_q - n_q % 4
+    n_pad = xw.shape[0]  # n_q rounded up to a multiple of 4; step_t[m] has zero rows there
     n_el = el_kind.shape[0]
     delay = ip[I_DELAY]
     rec_every = ip[I_REC_EVERY]
-    xn = np.empty(n_q)
+    xn = np.empty(n_pad)
     # tick counters instead of k % n per tick (integer divisions)
     n_pos = ip[I_N_POS]
     n_spd = ip[I_N_SPD]
@@ -755,21 +755,76 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
             phase_rec = 0
         if use_zoh == 0:
             return TICKS_EVENT, k  # RK4 every sample, in run_loop
-        # ---- plant over one sample: xn = [Phi Gamma] [x; w] + gamma in column form, four
-        # columns a pass, so the partial sums stay in registers (measured 67 -> 50 ns a tick, n = 11)
-        for i in range(n):
-            xn[i] = step_c[m, i]
-        for q in range(0, n_q4, 4):
-            x0 = xw[q]
-            x1 = xw[q + 1]
-            x2 = xw[q + 2]
-            x3 = xw[q + 3]
+        # ---- plant over one sample: xn = [Phi Gamma] [x; w] + gamma, xw padded with zeros to 4, 8
+        # or 12 columns, or a multiple of 16 (padded_width). Up to 12 columns each xn[i] is one
+        # balanced sum of all its columns (no partial sums stored and reloaded: measured 100 -> 91 ns
+        # a tick on the 5M4S axis, n = 11, 12 columns); wider plants sum blocks of 16 that way.
+        # (A general loop over passes of 4 as the last branch made the whole tick 10 ns slower.)
+        if n_pad == 12:
+            x0 = xw[0]
+            x1 = xw[1]
+            x2 = xw[2]
+            x3 = xw[3]
+            x4 = xw[4]
+            x5 = xw[5]
+            x6 = xw[6]
+            x7 = xw[7]
+            x8 = xw[8]
+            x9 = xw[9]
+            x10 = xw[10]
+            x11 = xw[11]
             for i in range(n):
-                xn[i] += (step_t[m, q, i] * x0 + step_t[m, q + 1, i] * x1) + (step_t[m, q + 2, i] * x2 + step_t[m, q + 3, i] * x3)
-        for q in range(n_q4, n_q):
-            xq = xw[q]
+                s0 = (step_t[m, 0, i] * x0 + step_t[m, 1, i] * x1) + (step_t[m, 2, i] * x2 + step_t[m, 3, i] * x3)
+                s1 = (step_t[m, 4, i] * x4 + step_t[m, 5, i] * x5) + (step_t[m, 6, i] * x6 + step_t[m, 7, i] * x7)
+                s2 = (step_t[m, 8, i] * x8 + step_t[m, 9, i] * x9) + (step_t[m, 10, i] * x10 + step_t[m, 11, i] * x11)
+                xn[i] = step_c[m, i] + ((s0 + s1) + s2)
+        elif n_pad == 8:
+            x0 = xw[0]
+            x1 = xw[1]
+            x2 = xw[2]
+            x3 = xw[3]
+            x4 = xw[4]
+            x5 = xw[5]
+            x6 = xw[6]
+            x7 = xw[7]
             for i in range(n):
-                xn[i] += step_t[m, q, i] * xq
+                s0 = (step_t[m, 0, i] * x0 + step_t[m, 1, i] * x1) + (step_t[m, 2, i] * x2 + step_t[m, 3, i] * x3)
+                s1 = (step_t[m, 4, i] * x4 + step_t[m, 5, i] * x5) + (step_t[m, 6, i] * x6 + step_t[m, 7, i] * x7)
+                xn[i] = step_c[m, i] + (s0 + s1)
+        elif n_pad == 4:
+            x0 = xw[0]
+            x1 = xw[1]
+            x2 = xw[2]
+            x3 = xw[3]
+            for i in range(n):
+                s0 = (step_t[m, 0, i] * x0 + step_t[m, 1, i] * x1) + (step_t[m, 2, i] * x2 + step_t[m, 3, i] * x3)
+                xn[i] = step_c[m, i] + s0
+        else:  # n_pad a multiple of 16: blocks of 16 columns
+            for i in range(n):
+                xn[i] = step_c[m, i]
+            for block in range(0, n_pad, 16):
+                x0 = xw[block + 0]
+                x1 = xw[block + 1]
+                x2 = xw[block + 2]
+                x3 = xw[block + 3]
+                x4 = xw[block + 4]
+                x5 = xw[block + 5]
+                x6 = xw[block + 6]
+                x7 = xw[block + 7]
+                x8 = xw[block + 8]
+                x9 = xw[block + 9]
+                x10 = xw[block + 10]
+                x11 = xw[block + 11]
+                x12 = xw[block + 12]
+                x13 = xw[block + 13]
+                x14 = xw[block + 14]
+                x15 = xw[block + 15]
+                for i in range(n):
+                    s0 = (step_t[m, block + 0, i] * x0 + step_t[m, block + 1, i] * x1) + (step_t[m, block + 2, i] * x2 + step_t[m, block + 3, i] * x3)
+                    s1 = (step_t[m, block + 4, i] * x4 + step_t[m, block + 5, i] * x5) + (step_t[m, block + 6, i] * x6 + step_t[m, block + 7, i] * x7)
+                    s2 = (step_t[m, block + 8, i] * x8 + step_t[m, block + 9, i] * x9) + (step_t[m, block + 10, i] * x10 + step_t[m, block + 11, i] * x11)
+                    s3 = (step_t[m, block + 12, i] * x12 + step_t[m, block + 13, i] * x13) + (step_t[m, block + 14, i] * x14 + step_t[m, block + 15, i] * x15)
+                    xn[i] += (s0 + s1) + (s2 + s3)
         for i in range(n, n_q):
             xn[i] = xw[i]
         # guard rows of the mode (written out: see the docstring)
@@ -833,12 +888,13 @@ def ensure_loaded() -> float:
     z_i = np.zeros((4, n), dtype=np.int64)
     i1 = np.zeros(1, dtype=np.int64)
     i2 = np.zeros((1, 1), dtype=np.int64)
-    run_loop(0, 1, np.zeros(n + n_w), np.zeros(0, dtype=np.int64), np.zeros(N_STATE), np.zeros(1), ip, fp, z_i, np.zeros((4, n)),
+    n_pad = 4  # n + n_w rounded up to a multiple of 4
+    run_loop(0, 1, np.zeros(n_pad), np.zeros(0, dtype=np.int64), np.zeros(N_STATE), np.zeros(1), ip, fp, z_i, np.zeros((4, n)),
              np.zeros(4, dtype=np.int64), np.zeros((2, 3)), np.zeros((2, 0)), np.zeros(2), a, np.zeros((n, n_w)),
              np.zeros(0, dtype=np.int64), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)),
              np.zeros((0, n), dtype=np.int64), np.zeros((0, n)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
              np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)), np.zeros((1, 0, n + n_w + 1)),
-             np.zeros((1, n + n_w, n)), np.zeros((1, n)), i1, i1.copy(), i2, np.zeros((1, 1)), np.zeros((1, 1)),
+             np.zeros((1, n_pad, n)), np.zeros((1, n)), i1, i1.copy(), i2, np.zeros((1, 1)), np.zeros((1, 1)),
              np.zeros((1, 1, 1), dtype=np.int64), np.zeros((1, 1, 1)), i2.copy(),
              np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
              np.zeros(2, dtype=np.int64))

@@ -146,9 +146,10 @@ def mode_affines(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count):
 
 
 @jit
-def zoh_maps(aff, key, n, h, levels):
+def zoh_maps(aff, key, n, h, levels, padded):
     """Exact hold maps of every mode over ``h / 2^(levels - l)``, l = 0 .. levels:
-    (phi, gamma, affine, step_t, step_c) as in :class:`mechsim.analysis._discrete.ZohTables`.
+    (phi, gamma, affine, step_t, step_c) as in :class:`mechsim.analysis._discrete.ZohTables`;
+    ``step_t`` has ``padded`` rows (:func:`mechsim.analysis._discrete.padded_width`), zero beyond n + n_w.
 
     Modes with the same key (same A_m, B_m: only the affine term differs, e.g. a contact sliding
     either way) share one exponential of ``[[A, B, E], [0, 0, 0]] tau`` with one column of E each.
@@ -201,7 +202,7 @@ def zoh_maps(aff, key, n, h, levels):
             continue
         power = expm_top(generator, n, h / 2.0 ** (levels - first))
         square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine)
-    step_t = np.empty((count, n_q, n))
+    step_t = np.zeros((count, padded, n))
     step_c = np.empty((count, n))
     for m in range(count):
         for i in range(n):
@@ -513,7 +514,7 @@ def warm_up() -> None:
     par = np.ones((n_el, 4))
     radix = np.ones(n_el, dtype=np.int64)
     aff, hold, key, _ = mode_affines(a, b, kind, vec, vec, vec, par, radix, 3)
-    zoh_maps(aff, key, n, 1.0, 2)
+    zoh_maps(aff, key, n, 1.0, 2, 4)
     guard_tables(kind, vec, vec, par, radix, 3, hold, n_w)
     sample_pieces(np.zeros((2, 5)), 1.0, 3)
     sparse_rows(np.zeros((2, 2)))

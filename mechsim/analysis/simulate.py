@@ -20,8 +20,8 @@ from ..errors import AnalysisError, ModelError
 from ..models.controller import CascadeController
 from ..models.plant import COULOMB, KIND_NAMES, MODE_NAMES, PIECEWISE_LINEAR, Plant, derivatives
 from ..models.trajectory import Constant
-from ._discrete import (ElementArrays, element_arrays, element_rows, guard_rows, guard_rows_none, sparse_rows, zoh_tables,
-                        zoh_tables_none)
+from ._discrete import (ElementArrays, element_arrays, element_rows, guard_rows, guard_rows_none, padded_width, sparse_rows,
+                        zoh_tables, zoh_tables_none)
 
 ZOH_MAX_MODES = 729
 OMEGA_H = 0.3  # RK4 sub-step from the fastest eigenvalue: |lambda| * h_sub <= 0.3
@@ -329,7 +329,8 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     ip[k.I_EXACT_EVENTS] = 1 if exact_events else 0
     w0 = np.zeros(n_w)
     mode = initial_modes(plant, x0, w0, elements)
-    xw = np.concatenate([x0, w0])
+    xw = np.zeros(padded_width(n + n_w))  # [x, w] and zeros up to a multiple of 4 (the kernel's layout)
+    xw[:n] = x0
     if controller is not None and controller.speed.from_position is not None:
         # position history consistent with the initial velocity, so the derived speed starts right
         y0 = float(rows[1] @ x0)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from mechsim.analysis._discrete import padded_width
 from mechsim.analysis.simulate import SolverOptions, simulate
 from mechsim.case import case_from_text, load_case
 from mechsim.models import trajectory
@@ -60,10 +61,22 @@ analyses:
 """
 
 
-def test_zoh_engine_matches_solve_ivp_sample_by_sample():
+# the same axis with a 5-mass chain hanging on the tool: 8 bodies, 17 states and inputs, so the
+# kernel's product takes its blocks-of-16 path (the axis itself: 8 columns; the 5M4S axis: 12)
+AXIS_CHAIN = AXIS.replace("""    - {name: tool, mass: 8.0}
+""", """    - {name: tool, mass: 8.0}
+""" + "".join(f"    - {{name: link{i}, mass: 2.0}}\n" for i in range(5))).replace("""    - {between: [carriage, tool], stiffness: 2.0e7, damping: 600.0}
+""", """    - {between: [carriage, tool], stiffness: 2.0e7, damping: 600.0}
+""" + "".join(f"    - {{between: [{'tool' if i == 0 else f'link{i - 1}'}, link{i}], stiffness: 5.0e6, damping: 100.0}}\n"
+              for i in range(5)))
+
+
+@pytest.mark.parametrize("text, width", [(AXIS, 8), (AXIS_CHAIN, 32)])
+def test_zoh_engine_matches_solve_ivp_sample_by_sample(text, width):
     """The closed loop computed by exact ZOH equals a DOP853 integration of the same plant between
     samples (rtol 1e-11) with the same discrete PI/P controller written out here: ~1e-8 relative."""
-    case, (plant, controller, reference, disturbances, x0, run) = setup(AXIS)
+    case, (plant, controller, reference, disturbances, x0, run) = setup(text)
+    assert padded_width(plant.order + plant.b.shape[1]) == width
     result = simulate(plant, controller, duration=run.duration, reference=reference, x0=x0)
     h = 0.000125
     n_steps = int(round(run.duration / h))
