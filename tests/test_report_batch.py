@@ -78,7 +78,7 @@ def test_measured_unit_of_another_dimension_is_bad_input(cli, tmp_path, problem,
     case.write_text(short_emps().replace(problem, wrong))
     result = cli("run", case, "-o", tmp_path / "out", "--no-pdf")
     assert result.exit_code == 2
-    assert f"units.yaml:" in result.stderr and key in result.stderr and "simulated in" in result.stderr
+    assert "units.yaml:" in result.stderr and key in result.stderr and "simulated in" in result.stderr
     assert not (tmp_path / "out").exists()
 
 

@@ -579,6 +579,7 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
     n_w = w_rec.shape[1]
     n_q = n + n_w
     n_pad = xw.shape[0]  # n_q rounded up to a multiple of 4; step_t[m] has zero rows there
+    off_step = 1 if cmd_off.shape[0] > 1 else 0  # no command offset: one zero, not a zero per tick
     n_el = el_kind.shape[0]
     delay = ip[I_DELAY]
     rec_every = ip[I_REC_EVERY]
@@ -678,7 +679,7 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
                         limit_lo = -fp[F_IMAX]
                         cs[S_ISET] = min(max(u, limit_lo), limit_hi)
                     else:
-                        u += cmd_off[k]
+                        u += cmd_off[k * off_step]
                         limit_hi = hi
                         limit_lo = lo
                         cs[S_CMD_RAW] = u
@@ -692,14 +693,14 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
                     for p in range(rows_n[2]):
                         im += rows_v[2, p] * xw[rows_i[2, p]]
                     ei = cs[S_ISET] - im
-                    uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k]
+                    uv = fp[F_KPC] * ei + cs[S_IC] + cmd_off[k * off_step]
                     cs[S_CMD_RAW] = uv
                     cs[S_CMD] = min(max(uv, lo), hi)
                     windup = (uv > hi and ei > 0.0) or (uv < lo and ei < 0.0)
                     if not windup:
                         cs[S_IC] += fp[F_KIC_STEP] * ei
             else:
-                u = ref[k, 0] + cmd_off[k]
+                u = ref[k, 0] + cmd_off[k * off_step]
                 cs[S_CMD_RAW] = u
                 cs[S_CMD] = min(max(u, lo), hi)
             # ---- computation delay: the command computed now is applied `delay` ticks later
@@ -850,17 +851,19 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
     return TICKS_DONE, k_stop
 
 
-_LOADED = False
+_LOADED: set[str] = set()  # the paths of ensure_loaded done in this process
 
 
-def ensure_loaded() -> float:
-    """Load (or, the first time on a machine, compile) the compiled functions; seconds spent.
+def ensure_loaded(path: str = "sampled") -> float:
+    """Load (or, the first time on a machine, compile) the compiled functions a simulation path
+    needs ("sampled": the loop and the table builders; "variable": the plant's derivative);
+    seconds spent.
 
     Called before a simulation's clock starts, so ``wall_time_s`` measures simulation work and
-    the one-time cost of numba's cache is reported apart (it is ~0.3 s per process).
+    the one-time cost of numba's cache is reported apart (~0.5 s per process, most of it numba
+    setting itself up; each function then ~5-40 ms, so a path loads only what it calls).
     """
-    global _LOADED
-    if _LOADED or not HAVE_NUMBA:
+    if path in _LOADED or not HAVE_NUMBA:
         return 0.0
     import time
 
@@ -878,7 +881,10 @@ def ensure_loaded() -> float:
     f = np.zeros(n)
     phireq = np.zeros(n_el)
     switch_modes(x, w, mode, mask, a, b, kind, vec, vec, vec, par, f, phireq)
-    rhs(x, w, mode, a, b, kind, vec, vec, vec, par, f, phireq)
+    if path == "variable":
+        rhs(x, w, mode, a, b, kind, vec, vec, vec, par, f, phireq)
+        _LOADED.add(path)
+        return time.perf_counter() - start
     ip = np.zeros(N_INT_PARAMS, dtype=np.int64)
     ip[I_N_POS] = ip[I_N_SPD] = ip[I_N_CUR] = ip[I_REC_EVERY] = ip[I_NSUB] = 1
     ip[I_USE_ZOH] = 1
@@ -902,5 +908,5 @@ def ensure_loaded() -> float:
     from . import _tables
 
     _tables.warm_up()
-    _LOADED = True
+    _LOADED.add(path)
     return time.perf_counter() - start

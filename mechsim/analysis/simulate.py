@@ -56,7 +56,7 @@ class SimulationResult:
     notes: tuple[str, ...] = field(default=())
     jit_time_s: float = 0.0  # one-time load/compile of the compiled kernel, not in wall_time_s
     # wall_time_s covers setup (signals, exact-hold tables) and integration; naming the results
-    # (body positions, accelerations, element forces) is timed apart
+    # (body positions, accelerations, element forces, the time axis) is timed apart
     postprocessing_time_s: float = 0.0
     # the part of wall_time_s spent integrating (the compiled loop, or the variable-step solver);
     # the rest is setup, which does not grow with the duration
@@ -164,10 +164,12 @@ def _sampled(signal, h: float, count: int) -> np.ndarray:
 
 
 def _signals_on(h: float, count: int, reference, disturbances, plant: Plant):
-    """Reference (count, 3), disturbance inputs (count, n_d) and command offset (count,) on the ticks."""
+    """Reference (count, 3), disturbance inputs (count, n_d) and command offset (count, or 1 when
+    there is none) on the ticks."""
     ref = _sampled(reference, h, count)
     dist = np.zeros((count, len(plant.disturbance_names)))
-    offset = np.zeros(count)
+    commanded = any(target == "command" for target, _ in disturbances)
+    offset = np.zeros(count if commanded else 1)  # the kernel reads a single zero when there is none
     for target, signal in disturbances:
         values = _sampled(signal, h, count)[:, 0]
         if target == "command":
@@ -384,7 +386,9 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
             method_name += f", RK4 ({nsub} sub-steps) with event bisection at mode changes"
     else:
         method_name = f"RK4, {nsub} sub-steps per sample, event location by bisection"
-    time_grid = np.arange(0, n_total + 1, rec_every) * h  # the recorded ticks
+    def time_grid():  # the recorded ticks; computed with the signals, after the clock
+        return np.arange(0, n_total + 1, rec_every) * h
+
     notes = []
     if stats[0]:
         notes.append(f"in {int(stats[0])} sample(s) a friction contact chattered at its breakaway force (stiff parts "
@@ -400,8 +404,10 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
 def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, r_rec, c_rec, duration, *, steps, events, method,
               sample_time, substeps, start, notes=(), jit_seconds=0.0, integration_seconds=0.0):
     """Named signals from the records: states, inputs, modes, reference (value, rate) ``r_rec``
-    and the controller internals ``c_rec`` (columns :data:`._kernel.INTERNAL_NAMES`)."""
+    and the controller internals ``c_rec`` (columns :data:`._kernel.INTERNAL_NAMES`), at the
+    instants ``t`` (an array, or a function giving it: the time axis is part of naming)."""
     integrated = time.perf_counter()
+    t = t() if callable(t) else t
     f_rec, phi_rec = derivatives(plant, x_rec, w_rec, m_rec)
     signals: dict[str, Signal] = {}
 
@@ -478,7 +484,7 @@ def _simulate_variable(plant, controller, duration, reference, disturbances, x0,
 
     from . import _kernel as k
 
-    jit_seconds = k.ensure_loaded()
+    jit_seconds = k.ensure_loaded("variable")
     start = time.perf_counter()
     n = plant.order
     elements = element_arrays(plant)

@@ -35,7 +35,7 @@ import numpy as np
 from ..errors import AnalysisError
 from ..models.controller import CascadeController
 from ..models.plant import Plant
-from .frequency import Cascade, Gains, analysis_grid, gains_of, loop_analysis, margins, step_info
+from .frequency import Cascade, Gains, analysis_grid, gains_of, loop_analysis, margins
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from ..case.schema import GROUND, BodySpec, CouplingSpec, FrictionSpec, LumpedModelSpec
+from ..case.schema import GROUND, BodySpec, CouplingSpec, LumpedModelSpec
 from ..errors import AnalysisError
 
 

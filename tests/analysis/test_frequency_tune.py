@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from mechsim.analysis.frequency import Cascade, Gains, LinearSystem, frequency_analysis, margins, step_info
+from mechsim.analysis.frequency import Cascade, frequency_analysis, margins, step_info
 from mechsim.analysis.modal import modal_analysis
 from mechsim.analysis.simulate import simulate
 from mechsim.analysis.tune import TuneOptions, tune

@@ -174,9 +174,10 @@ plant, controller, reference, disturbances, x0 = simulation_setup(case, build(ca
 _kernel.ensure_loaded()
 def state():
     out = {}
-    for name, f in vars(_kernel).items():
-        if isinstance(f, numba.core.dispatcher.Dispatcher):
-            out[name] = (len(f.overloads), sum(f._cache_hits.values()), sum(f._cache_misses.values()))
+    for module in (_kernel, _tables):
+        for name, f in vars(module).items():
+            if isinstance(f, numba.core.dispatcher.Dispatcher):
+                out[module.__name__ + "." + name] = (len(f.overloads), sum(f._cache_hits.values()), sum(f._cache_misses.values()))
     return out
 before = state()
 simulate(plant, controller, duration=run.duration, reference=reference, disturbances=disturbances, x0=x0)

@@ -1,7 +1,6 @@
 """Balanced truncation against SLICOT, python-control/MATLAB and the NICONET benchmarks; bounds."""
 
 import json
-import math
 
 import numpy as np
 import pytest

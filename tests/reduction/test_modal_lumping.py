@@ -6,7 +6,6 @@ import pytest
 from mechsim.case import case_from_text, load_case
 from mechsim.models.drivetrain import build_lumped
 from mechsim.pipeline import build
-from mechsim.reduction.balanced import split_marginal
 from mechsim.reduction.lumping import case_yaml, lump, lumping_reduction
 from mechsim.reduction.modal import modal_truncation_second_order, modal_truncation_state_space
 from tests.conftest import CASES, chain_case
