@@ -38,7 +38,7 @@ class ZohTables:
     gamma: np.ndarray  # (modes, levels + 1, n, n_w)
     affine: np.ndarray  # (modes, levels + 1, n)
     hold: np.ndarray  # (modes, elements, n + n_w + 1)
-    step_t: np.ndarray  # (modes, n + n_w rounded up to a multiple of 4, n); zero rows at the end
+    step_t: np.ndarray  # (modes, padded_width(n + n_w), n); zero rows beyond n + n_w
     step_c: np.ndarray  # (modes, n)
 
 
@@ -115,12 +115,16 @@ def sparse_rows(rows: np.ndarray):
     return _tables.sparse_rows(np.ascontiguousarray(rows, dtype=float))
 
 
-def element_rows(elements: ElementArrays):
-    """:func:`sparse_rows` of the element rows pos_0, vel_0, pos_1, vel_1, .. (the kernel's
-    element tests read them)."""
-    rows = np.empty((2 * elements.pos.shape[0], elements.pos.shape[1]))
-    rows[0::2], rows[1::2] = elements.pos, elements.vel
-    return sparse_rows(rows)
+def kernel_rows(control_rows: np.ndarray, elements: ElementArrays):
+    """:func:`sparse_rows` of the controller's rows and of the element rows pos_0, vel_0, pos_1,
+    vel_1, .. (the kernel's element tests read them), in one pass: (control, elements), each
+    (indices, values, counts)."""
+    count = control_rows.shape[0]
+    rows = np.empty((count + 2 * elements.pos.shape[0], elements.pos.shape[1]))
+    rows[:count] = control_rows
+    rows[count::2], rows[count + 1::2] = elements.pos, elements.vel
+    idx, val, nnz = sparse_rows(rows)
+    return (idx[:count], val[:count], nnz[:count]), (idx[count:], val[count:], nnz[count:])
 
 
 @dataclass(frozen=True, eq=False)

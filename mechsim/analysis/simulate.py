@@ -20,8 +20,8 @@ from ..errors import AnalysisError, ModelError
 from ..models.controller import CascadeController
 from ..models.plant import COULOMB, KIND_NAMES, MODE_NAMES, PIECEWISE_LINEAR, Plant, derivatives
 from ..models.trajectory import Constant
-from ._discrete import (ElementArrays, element_arrays, element_rows, guard_rows, guard_rows_none, padded_width, sparse_rows,
-                        zoh_tables, zoh_tables_none)
+from ._discrete import (ElementArrays, element_arrays, guard_rows, guard_rows_none, kernel_rows, padded_width, zoh_tables,
+                        zoh_tables_none)
 
 ZOH_MAX_MODES = 729
 OMEGA_H = 0.3  # RK4 sub-step from the fastest eigenvalue: |lambda| * h_sub <= 0.3
@@ -121,19 +121,22 @@ def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray, elements: Elemen
     from . import _kernel
 
     arrays = element_arrays(plant) if elements is None else elements
-    mode = np.zeros(len(plant.elements), dtype=np.int64)
-    for j, e in enumerate(plant.elements):
-        s, r = float(e.pos @ x0), float(e.vel @ x0)
-        if e.kind == COULOMB:
-            mode[j] = 1 if r > 0 else (2 if r < 0 else 0)
-        elif e.kind == 1:  # backlash
-            mode[j] = 1 if s >= e.params[2] else (2 if s <= -e.params[2] else 0)
-        elif e.kind == 2:  # end stop
-            mode[j] = 1 if s >= e.params[3] else (2 if s <= e.params[2] else 0)
+    count = len(plant.elements)
+    mode = np.zeros(count, dtype=np.int64)
+    if count:
+        positions, rates = (arrays.pos @ x0).tolist(), (arrays.vel @ x0).tolist()
+        for j, e in enumerate(plant.elements):
+            s, r = positions[j], rates[j]
+            if e.kind == COULOMB:
+                mode[j] = 1 if r > 0 else (2 if r < 0 else 0)
+            elif e.kind == 1:  # backlash
+                mode[j] = 1 if s >= e.params[2] else (2 if s <= -e.params[2] else 0)
+            elif e.kind == 2:  # end stop
+                mode[j] = 1 if s >= e.params[3] else (2 if s <= e.params[2] else 0)
     x = np.array(x0, dtype=float)
     f = np.empty(plant.order)
-    phireq = np.empty(max(len(mode), 1))
-    mask = np.zeros(max(len(mode), 1), dtype=np.int64)
+    phireq = np.empty(max(count, 1))
+    mask = np.zeros(max(count, 1), dtype=np.int64)
     _kernel.switch_modes(x, np.asarray(w0, float), mode, mask, np.ascontiguousarray(plant.a), np.ascontiguousarray(plant.b),
                          arrays.kind, arrays.pos, arrays.vel, arrays.inj, arrays.par, f, phireq)
     return mode
@@ -185,8 +188,9 @@ def _controller_params(controller: CascadeController | None, plant: Plant, h: fl
                        rec_every: int, n_total: int):
     from . import _kernel as k
 
-    ip = np.zeros(k.N_INT_PARAMS, dtype=np.int64)
-    fp = np.zeros(k.N_FLOAT_PARAMS)
+    # filled as lists (a numpy item assignment costs ~5x a list's), converted once at the end
+    ip = [0] * k.N_INT_PARAMS
+    fp = [0.0] * k.N_FLOAT_PARAMS
     rows = np.zeros((4, plant.order))
     actuator = plant.actuator
     fp[k.F_H] = h
@@ -204,7 +208,7 @@ def _controller_params(controller: CascadeController | None, plant: Plant, h: fl
     rows[2] = plant.current_row
     rows[3] = plant.speed_row
     if controller is None:
-        return ip, fp, rows
+        return np.array(ip, dtype=np.int64), np.array(fp), rows
     ip[k.I_CONTROL] = 1
     ip[k.I_DELAY] = controller.delay
     if controller.position is not None:
@@ -232,7 +236,7 @@ def _controller_params(controller: CascadeController | None, plant: Plant, h: fl
         current_period = c.period if c.period is not None else h
         fp[k.F_KPC], fp[k.F_KIC_STEP] = c.kp, c.kp * current_period / c.ti
         fp[k.F_IMAX] = c.max_current if c.max_current is not None else np.inf
-    return ip, fp, rows
+    return np.array(ip, dtype=np.int64), np.array(fp), rows
 
 
 def simulate(
@@ -350,8 +354,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
     c_rec = np.empty((n_rec, k.N_INTERNAL))
     stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
-    rows_i, rows_v, rows_n = sparse_rows(rows)
-    el_i, el_v, el_n = element_rows(elements)
+    (rows_i, rows_v, rows_n), (el_i, el_v, el_n) = kernel_rows(rows, elements)
     args = (xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
             el_i, el_v, el_n, radix, tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
             tables.step_c, guards.count, guards.hold, guards.sign,

@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg
 
 from mechsim.analysis import _kernel, _tables
-from mechsim.analysis._discrete import element_arrays, element_rows, guard_rows, mode_affines, padded_width, zoh_tables
+from mechsim.analysis._discrete import element_arrays, guard_rows, kernel_rows, mode_affines, padded_width, zoh_tables
 from mechsim.errors import ModelError
 from mechsim.analysis.simulate import simulate
 from mechsim.case import load_case
@@ -100,7 +100,7 @@ def test_guard_rows_judge_states_like_the_element_tests():
     kind, par = elements.kind, elements.par
     tables = zoh_tables(plant, controller.base_period, 0)
     guards = guard_rows(plant, elements, tables.hold)
-    el_i, el_v, el_n = element_rows(elements)
+    _, (el_i, el_v, el_n) = kernel_rows(np.zeros((4, plant.order)), elements)
     rng = np.random.default_rng(7)
     n, n_w = plant.order, plant.b.shape[1]
     # scale states so that positions land near the gaps and limits and rates near zero
