@@ -57,17 +57,8 @@ class ElementArrays:
 
 
 def element_arrays(plant: Plant) -> ElementArrays:
-    elements = plant.elements
-    n = plant.order
-    kind = np.array([e.kind for e in elements], dtype=np.int64)
-    if elements:
-        pos = np.array([e.pos for e in elements], dtype=float)
-        vel = np.array([e.vel for e in elements], dtype=float)
-        inj = np.array([e.inj for e in elements], dtype=float)
-        par = np.clip(np.array([e.params for e in elements], dtype=float), -1e300, 1e300)
-    else:
-        pos, vel, inj, par = np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4))
-    return ElementArrays(kind, pos, vel, inj, par, plant.radix(), plant.mode_count())
+    return ElementArrays(plant.element_kind, plant.element_pos, plant.element_vel, plant.element_inj,
+                         np.clip(plant.element_params, -1e300, 1e300), plant.radix(), plant.mode_count())
 
 
 def mode_affines(plant: Plant, elements: ElementArrays):
@@ -83,21 +74,24 @@ def mode_affines(plant: Plant, elements: ElementArrays):
     return aff, hold, key
 
 
-def zoh_tables(plant: Plant, h: float, levels: int, elements: ElementArrays | None = None) -> ZohTables:
-    """Every mode's exact hold maps: ``[Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] tau)``.
+def mode_tables(plant: Plant, h: float, levels: int, elements: ElementArrays | None = None) -> tuple[ZohTables, GuardRows]:
+    """Every mode's exact hold maps and guard rows, in one compiled call
+    (:func:`mechsim.analysis._tables.mode_tables`).
 
-    Modes with the same ``(A, B)`` (a Coulomb contact sliding either way: only the friction
-    force, the affine term, differs) share one matrix exponential with one affine column each;
-    the levels are squared up in compiled code from two direct exponentials
-    (:func:`mechsim.analysis._tables.zoh_maps`). ``elements``: :func:`element_arrays`, if at hand.
+    The hold maps are ``[Phi, Gamma, gamma] = expm([[A, B, e], [0, 0, 0]] tau)`` over
+    ``tau = h / 2^(levels - l)``. Modes with the same ``(A, B)`` (a Coulomb contact sliding
+    either way: only the friction force, the affine term, differs) share one matrix exponential
+    with one affine column each; the levels are squared up from two direct exponentials. The
+    guard rows are :class:`GuardRows`. ``elements``: :func:`element_arrays`, if at hand.
     """
     from . import _tables
 
-    elements = element_arrays(plant) if elements is None else elements
-    aff, hold, key = mode_affines(plant, elements)
+    e = element_arrays(plant) if elements is None else elements
     width = padded_width(plant.order + plant.b.shape[1])
-    phi, gamma, affine, step_t, step_c = _tables.zoh_maps(aff, key, plant.order, h, levels, width)
-    return ZohTables(phi, gamma, affine, hold, step_t, step_c)
+    out = _tables.mode_tables(plant.a, plant.b, e.kind, e.pos, e.vel, e.inj, e.par, e.radix, e.mode_count, h, levels, width)
+    if out[-1] == _tables.SINGULAR_CONTACTS:
+        raise ModelError("two friction contacts lock the same motion; merge them into one")
+    return ZohTables(*out[:6]), GuardRows(*out[6:14])
 
 
 def zoh_tables_none(plant: Plant) -> ZohTables:
@@ -145,19 +139,6 @@ class GuardRows:
     idx: np.ndarray  # (modes, rows, width) int64
     val: np.ndarray  # (modes, rows, width)
     nnz: np.ndarray  # (modes, rows) int64
-
-
-def guard_rows(plant: Plant, elements: ElementArrays, hold: np.ndarray) -> GuardRows:
-    """Guard rows of every mode (``elements``: :func:`element_arrays`; ``hold``:
-    :attr:`ZohTables.hold`), built by :func:`mechsim.analysis._tables.guard_tables`.
-
-    The terms are the non-zeros of the element rows in increasing index, summed from the same
-    start value as the kernel's own tests, so both round identically.
-    """
-    from . import _tables
-
-    e = elements
-    return GuardRows(*_tables.guard_tables(e.kind, e.pos, e.vel, e.par, e.radix, e.mode_count, hold, plant.b.shape[1]))
 
 
 def guard_rows_none() -> GuardRows:

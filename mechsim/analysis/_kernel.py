@@ -283,6 +283,34 @@ def switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par
 
 
 @_jit
+def initial_modes_of(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par):
+    """Set ``mode`` to the modes consistent with state x and inputs w: a contact at rest sticks if
+    the static friction can hold it, a backlash or end stop is in contact where it overlaps.
+    (Leaves x as it is: nothing that slides is made to stick here.)"""
+    n = x.shape[0]
+    n_el = el_kind.shape[0]
+    for j in range(n_el):
+        s = 0.0
+        r = 0.0
+        for i in range(n):
+            s += el_pos[j, i] * x[i]
+            r += el_vel[j, i] * x[i]
+        kind = el_kind[j]
+        if kind == COULOMB:
+            mode[j] = 1 if r > 0.0 else (2 if r < 0.0 else 0)
+        elif kind == BACKLASH:
+            mode[j] = 1 if s >= el_par[j, 2] else (2 if s <= -el_par[j, 2] else 0)
+        elif kind == END_STOP:
+            mode[j] = 1 if s >= el_par[j, 3] else (2 if s <= el_par[j, 2] else 0)
+        else:
+            mode[j] = 0
+    f = np.empty(n)
+    phireq = np.empty(max(n_el, 1))
+    mask = np.zeros(max(n_el, 1), dtype=np.int64)
+    switch_modes(x, w, mode, mask, a, b, el_kind, el_pos, el_vel, el_inj, el_par, f, phireq)
+
+
+@_jit
 def _rk4(x, w, mode, dt, a, b, el_kind, el_pos, el_vel, el_inj, el_par, out, k1, k2, k3, k4, tmp, phireq):
     n = x.shape[0]
     rhs(x, w, mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par, k1, phireq)
@@ -526,12 +554,15 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
     up to a multiple of 4 entries), so that one table ``step_t[m]`` (``[Phi_m, Gamma_m]``
     transposed, zero rows for the padding) propagates both and the guard rows of mode m read both. The ticks themselves run in :func:`_ticks`, which contains no calls; it
     stops for the rare work (mode events, a contact breaking away) done here.
+    A run from tick 0 first sets ``mode`` to the modes consistent with the initial state.
     Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
     n = x_rec.shape[1]
     use_zoh = ip[I_USE_ZOH]
     events = 0
     k = k_start
     resume = 0
+    if k_start == 0:  # the modes consistent with the initial state, before any command is applied
+        initial_modes_of(xw[:n], xw[n: n + b.shape[1]], mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par)
     while k < k_stop:
         m = _mode_index(mode, radix) if use_zoh == 1 else 0
         why, k = _ticks(k, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
@@ -883,6 +914,8 @@ def ensure_loaded(path: str = "sampled") -> float:
     switch_modes(x, w, mode, mask, a, b, kind, vec, vec, vec, par, f, phireq)
     if path == "variable":
         rhs(x, w, mode, a, b, kind, vec, vec, vec, par, f, phireq)
+        none = np.zeros((0, n))  # no elements: the same types, nothing to divide by
+        initial_modes_of(x, w, mode[:0], a, b, kind[:0], none, none, none, par[:0])
         _LOADED.add(path)
         return time.perf_counter() - start
     ip = np.zeros(N_INT_PARAMS, dtype=np.int64)

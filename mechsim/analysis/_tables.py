@@ -194,13 +194,20 @@ def zoh_maps(aff, key, n, h, levels, padded):
     phi = np.empty((count, levels + 1, n, n))
     gamma = np.empty((count, levels + 1, n, n_w))
     affine = np.empty((count, levels + 1, n))
+    scaling = np.empty((n_groups, n))  # balancing of each A, the same for every tau
+    a = np.empty((n, n))
+    for g in range(n_groups):
+        for i in range(n):
+            for q in range(n):
+                a[i, q] = generator[g, i, q]
+        scaling[g] = _balance(a, n)
     middle = levels // 2
     for chain in range(2):
         first = 0 if chain == 0 else middle
         last = middle - 1 if chain == 0 else levels
         if first > last:
             continue
-        power = expm_top(generator, n, h / 2.0 ** (levels - first))
+        power = expm_top(generator, n, h / 2.0 ** (levels - first), scaling)
         square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine)
     step_t = np.zeros((count, padded, n))
     step_c = np.empty((count, n))
@@ -212,6 +219,22 @@ def zoh_maps(aff, key, n, h, levels, padded):
                 step_t[m, n + q, i] = gamma[m, levels, i, q]
             step_c[m, i] = affine[m, levels, i]
     return phi, gamma, affine, step_t, step_c
+
+
+@jit
+def mode_tables(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count, h, levels, padded):
+    """Everything the exact path reads, in one call (one numba load and one dispatch instead of
+    three): :func:`mode_affines`, :func:`zoh_maps`, :func:`guard_tables`. Returns (phi, gamma,
+    affine, hold, step_t, step_c, the eight guard arrays, status); with status
+    SINGULAR_CONTACTS the tables are of zeros, not to be used."""
+    n = a.shape[0]
+    aff, hold, key, status = mode_affines(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count)
+    if status != 0:
+        aff[:] = 0.0
+    phi, gamma, affine, step_t, step_c = zoh_maps(aff, key, n, h, levels, padded)
+    rows, holds, sign, thr, c0, idx, val, nnz = guard_tables(el_kind, el_pos, el_vel, el_par, radix, count, hold,
+                                                             b.shape[1])
+    return phi, gamma, affine, hold, step_t, step_c, rows, holds, sign, thr, c0, idx, val, nnz, status
 
 
 @jit
@@ -291,29 +314,25 @@ def _balance(a, n):
 
 
 @jit
-def expm_top(generators, n, tau):
+def expm_top(generators, n, tau, scaling):
     """Top n rows of ``expm(X tau)`` for each ``X = [[A, B, E], [0, 0, 0]]`` in ``generators``
     (groups, size, size; rows below n zero): (groups, n, size). The rows below are ``[0, I]``.
 
-    Balancing, scaling and squaring with a Taylor series: A is balanced by powers of two
-    (Parlett-Reinsch, exact similarity), the balanced X tau divided by 2^s so that its 1-norm is
-    at most 1/2, the series summed until the next term bound ``|X|^(K+1) / (K+1)!`` is below
+    Balancing, scaling and squaring with a Taylor series: A is balanced by the powers of two
+    ``scaling[g]`` (:func:`_balance`, an exact similarity), the balanced X tau divided by 2^s so
+    that its 1-norm is at most 1/2, the series summed until the next term bound ``|X|^(K+1) / (K+1)!`` is below
     1e-17, then squared s times, all on the n non-zero rows. Balancing matters: the stiff springs
     of the 5M4S axis give |X tau|_1 = 8e5 over one 8 kHz sample, 10 once balanced (5 squarings
     instead of 21, each adding its rounding). Agrees with scipy.linalg.expm to ~1e-15 relative."""
     n_groups = generators.shape[0]
     size = generators.shape[2]
     out = np.empty((n_groups, n, size))
-    a = np.empty((n, n))
     x = np.empty((n, size))
     term = np.empty((n, size))
     nxt = np.empty((n, size))
     top = np.empty((n, size))
     for g in range(n_groups):
-        for i in range(n):
-            for q in range(n):
-                a[i, q] = generators[g, i, q]
-        d = _balance(a, n)
+        d = scaling[g]
         # balanced X tau: D^-1 X D tau, the input columns unscaled
         for i in range(n):
             for q in range(size):
@@ -513,8 +532,6 @@ def warm_up() -> None:
     vec = np.zeros((n_el, n))
     par = np.ones((n_el, 4))
     radix = np.ones(n_el, dtype=np.int64)
-    aff, hold, key, _ = mode_affines(a, b, kind, vec, vec, vec, par, radix, 3)
-    zoh_maps(aff, key, n, 1.0, 2, 4)
-    guard_tables(kind, vec, vec, par, radix, 3, hold, n_w)
+    mode_tables(a, b, kind, vec, vec, vec, par, radix, 3, 1.0, 2, 4)
     sample_pieces(np.zeros((2, 5)), 1.0, 3)
     sparse_rows(np.zeros((2, 2)))

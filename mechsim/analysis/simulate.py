@@ -20,7 +20,7 @@ from ..errors import AnalysisError, ModelError
 from ..models.controller import CascadeController
 from ..models.plant import COULOMB, KIND_NAMES, MODE_NAMES, PIECEWISE_LINEAR, Plant, derivatives
 from ..models.trajectory import Constant
-from ._discrete import (ElementArrays, element_arrays, guard_rows, guard_rows_none, kernel_rows, padded_width, zoh_tables,
+from ._discrete import (ElementArrays, element_arrays, guard_rows_none, kernel_rows, mode_tables, padded_width,
                         zoh_tables_none)
 
 ZOH_MAX_MODES = 729
@@ -117,28 +117,14 @@ class SolverOptions:
 
 def initial_modes(plant: Plant, x0: np.ndarray, w0: np.ndarray, elements: ElementArrays | None = None) -> np.ndarray:
     """Modes consistent with the initial state (a contact at rest sticks if it can);
-    ``elements``: :func:`element_arrays` of the plant, if at hand."""
+    ``elements``: :func:`element_arrays` of the plant, if at hand. (The sampled loop does the
+    same itself, :func:`._kernel.initial_modes_of`, at tick 0.)"""
     from . import _kernel
 
-    arrays = element_arrays(plant) if elements is None else elements
-    count = len(plant.elements)
-    mode = np.zeros(count, dtype=np.int64)
-    if count:
-        positions, rates = (arrays.pos @ x0).tolist(), (arrays.vel @ x0).tolist()
-        for j, e in enumerate(plant.elements):
-            s, r = positions[j], rates[j]
-            if e.kind == COULOMB:
-                mode[j] = 1 if r > 0 else (2 if r < 0 else 0)
-            elif e.kind == 1:  # backlash
-                mode[j] = 1 if s >= e.params[2] else (2 if s <= -e.params[2] else 0)
-            elif e.kind == 2:  # end stop
-                mode[j] = 1 if s >= e.params[3] else (2 if s <= e.params[2] else 0)
-    x = np.array(x0, dtype=float)
-    f = np.empty(plant.order)
-    phireq = np.empty(max(count, 1))
-    mask = np.zeros(max(count, 1), dtype=np.int64)
-    _kernel.switch_modes(x, np.asarray(w0, float), mode, mask, np.ascontiguousarray(plant.a), np.ascontiguousarray(plant.b),
-                         arrays.kind, arrays.pos, arrays.vel, arrays.inj, arrays.par, f, phireq)
+    e = element_arrays(plant) if elements is None else elements
+    mode = np.zeros(len(plant.elements), dtype=np.int64)
+    _kernel.initial_modes_of(np.array(x0, dtype=float), np.asarray(w0, float), mode, np.ascontiguousarray(plant.a),
+                             np.ascontiguousarray(plant.b), e.kind, e.pos, e.vel, e.inj, e.par)
     return mode
 
 
@@ -326,15 +312,13 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     levels = EVENT_LEVELS if exact_events else 0
     n, n_w = plant.order, b.shape[1]
     if use_zoh:
-        tables = zoh_tables(plant, h, levels, elements)
-        guards = guard_rows(plant, elements, tables.hold)
+        tables, guards = mode_tables(plant, h, levels, elements)
     else:  # RK4 every sample: the kernel reads no tables
         tables, guards = zoh_tables_none(plant), guard_rows_none()
     ip, fp, rows = _controller_params(controller, plant, h, use_zoh, nsub, rec_every, n_total)
     ip[k.I_LEVELS] = levels
     ip[k.I_EXACT_EVENTS] = 1 if exact_events else 0
-    w0 = np.zeros(n_w)
-    mode = initial_modes(plant, x0, w0, elements)
+    mode = np.zeros(len(plant.elements), dtype=np.int64)  # run_loop sets the initial modes at tick 0
     xw = np.zeros(padded_width(n + n_w))  # [x, w] and zeros up to a multiple of 4 (the kernel's layout)
     xw[:n] = x0
     if controller is not None and controller.speed.from_position is not None:

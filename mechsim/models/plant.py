@@ -85,6 +85,20 @@ class Plant:
     system: LumpedSystem
     n_dof: int
 
+    def __post_init__(self) -> None:
+        # The elements as arrays, one row each (the simulator's layout), derived here once so that
+        # every simulation of this plant does not rebuild them; replace() derives them again.
+        count, n = len(self.elements), len(self.state_names)
+        derived = {
+            "element_kind": np.array([e.kind for e in self.elements], dtype=np.int64),
+            "element_pos": np.array([e.pos for e in self.elements], dtype=float).reshape(count, n),
+            "element_vel": np.array([e.vel for e in self.elements], dtype=float).reshape(count, n),
+            "element_inj": np.array([e.inj for e in self.elements], dtype=float).reshape(count, n),
+            "element_params": np.array([e.params for e in self.elements], dtype=float).reshape(count, 4),
+        }
+        for name, value in derived.items():  # writable: numba compiles readonly arrays as other types
+            object.__setattr__(self, name, value)
+
     @property
     def order(self) -> int:
         return len(self.state_names)

@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg
 
 from mechsim.analysis import _kernel, _tables
-from mechsim.analysis._discrete import element_arrays, guard_rows, kernel_rows, mode_affines, padded_width, zoh_tables
+from mechsim.analysis._discrete import element_arrays, kernel_rows, mode_affines, mode_tables, padded_width
 from mechsim.errors import ModelError
 from mechsim.analysis.simulate import simulate
 from mechsim.case import load_case
@@ -31,7 +31,7 @@ def test_hold_maps_match_scipy_expm(stem):
     (plant, controller, *_), _ = case_setup(stem)
     h = controller.base_period
     levels = 20
-    tables = zoh_tables(plant, h, levels)
+    tables, _ = mode_tables(plant, h, levels)
     n, n_w = plant.order, plant.b.shape[1]
     for vector in plant.all_modes():
         m = plant.mode_index(vector)
@@ -98,8 +98,7 @@ def test_guard_rows_judge_states_like_the_element_tests():
     (plant, controller, *_), _ = case_setup("aew_radar_scanner")
     elements = element_arrays(plant)
     kind, par = elements.kind, elements.par
-    tables = zoh_tables(plant, controller.base_period, 0)
-    guards = guard_rows(plant, elements, tables.hold)
+    tables, guards = mode_tables(plant, controller.base_period, 0)
     _, (el_i, el_v, el_n) = kernel_rows(np.zeros((4, plant.order)), elements)
     rng = np.random.default_rng(7)
     n, n_w = plant.order, plant.b.shape[1]
