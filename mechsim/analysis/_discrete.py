@@ -58,7 +58,7 @@ class ElementArrays:
 
 def element_arrays(plant: Plant) -> ElementArrays:
     return ElementArrays(plant.element_kind, plant.element_pos, plant.element_vel, plant.element_inj,
-                         np.clip(plant.element_params, -1e300, 1e300), plant.radix(), plant.mode_count())
+                         np.minimum(np.maximum(plant.element_params, -1e300), 1e300), plant.element_radix, 3 ** int(np.count_nonzero(plant.element_radix)))
 
 
 def mode_affines(plant: Plant, elements: ElementArrays):
@@ -102,23 +102,14 @@ def zoh_tables_none(plant: Plant) -> ZohTables:
                      np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, padded_width(n + n_w), n)), np.zeros((1, n)))
 
 
-def sparse_rows(rows: np.ndarray):
-    """(indices, values, counts) of the non-zeros of each row, for O(non-zeros) dot products."""
+def kernel_rows(control_rows: np.ndarray, elements: ElementArrays):
+    """The non-zeros of the controller's rows and of the element rows pos_0, vel_0, pos_1, vel_1,
+    .. (the kernel's element tests read them), for O(non-zeros) dot products, in one compiled call:
+    (control, elements), each (indices, values, counts) (:func:`._tables.sparse_rows`)."""
     from . import _tables
 
-    return _tables.sparse_rows(np.ascontiguousarray(rows, dtype=float))
-
-
-def kernel_rows(control_rows: np.ndarray, elements: ElementArrays):
-    """:func:`sparse_rows` of the controller's rows and of the element rows pos_0, vel_0, pos_1,
-    vel_1, .. (the kernel's element tests read them), in one pass: (control, elements), each
-    (indices, values, counts)."""
-    count = control_rows.shape[0]
-    rows = np.empty((count + 2 * elements.pos.shape[0], elements.pos.shape[1]))
-    rows[:count] = control_rows
-    rows[count::2], rows[count + 1::2] = elements.pos, elements.vel
-    idx, val, nnz = sparse_rows(rows)
-    return (idx[:count], val[:count], nnz[:count]), (idx[count:], val[count:], nnz[count:])
+    out = _tables.kernel_rows(np.ascontiguousarray(control_rows, dtype=float), elements.pos, elements.vel)
+    return out[:3], out[3:]
 
 
 @dataclass(frozen=True, eq=False)

@@ -469,32 +469,45 @@ def sample_pieces(pieces, h, count):
     """(value, rate, acceleration) at t_k = k h, k = 0 .. count-1, of a signal given as polynomial
     pieces ``(t0, p0, v0, a0, jerk)`` (:meth:`mechsim.models.trajectory.PiecewiseJerk.pieces`):
     (count, 3). The same operations in the same order as ``PiecewiseJerk.sample``, so the values
-    are identical (tested); one pass over the grid instead of ~40 numpy passes over slices."""
+    are identical (tested); one pass over the grid, piece by piece, instead of ~40 numpy passes."""
     out = np.empty((count, 3))
     rows = pieces.shape[0]
-    piece = 0
-    for k in range(count):
-        t = k * h
-        while piece + 1 < rows and pieces[piece + 1, 0] <= t:
-            piece += 1
+    k = 0
+    for piece in range(rows):
+        # ticks of this piece: from here while t_k is before the next piece's start
+        stop = k
+        if piece + 1 < rows:
+            start_next = pieces[piece + 1, 0]
+            while stop < count and stop * h < start_next:
+                stop += 1
+        else:
+            stop = count
         p0 = pieces[piece, 1]
-        if piece == 0:
-            out[k, 0] = p0
-            out[k, 1] = 0.0
-            out[k, 2] = 0.0
+        if piece == 0:  # the rest before the start
+            for i in range(k, stop):
+                out[i, 0] = p0
+                out[i, 1] = 0.0
+                out[i, 2] = 0.0
+            k = stop
             continue
-        tau = t - pieces[piece, 0]
+        t0 = pieces[piece, 0]
         v0 = pieces[piece, 2]
         a0 = pieces[piece, 3]
         jerk = pieces[piece, 4]
+        half_a0 = a0 / 2
         if jerk == 0.0:
-            out[k, 0] = p0 + tau * (v0 + tau * (a0 / 2))
-            out[k, 1] = v0 + tau * a0
-            out[k, 2] = a0
+            for i in range(k, stop):
+                tau = i * h - t0
+                out[i, 0] = p0 + tau * (v0 + tau * half_a0)
+                out[i, 1] = v0 + tau * a0
+                out[i, 2] = a0
         else:
-            out[k, 0] = p0 + tau * (v0 + tau * (a0 / 2 + tau * jerk / 6))
-            out[k, 1] = v0 + tau * (a0 + tau * jerk / 2)
-            out[k, 2] = a0 + jerk * tau
+            for i in range(k, stop):
+                tau = i * h - t0
+                out[i, 0] = p0 + tau * (v0 + tau * (half_a0 + tau * jerk / 6))
+                out[i, 1] = v0 + tau * (a0 + tau * jerk / 2)
+                out[i, 2] = a0 + jerk * tau
+        k = stop
     return out
 
 
@@ -523,6 +536,21 @@ def sparse_rows(rows):
     return idx, val, counts
 
 
+@jit
+def kernel_rows(control_rows, el_pos, el_vel):
+    """:func:`sparse_rows` of the control rows, then of the element rows pos_0, vel_0, pos_1, ..:
+    (control idx, val, counts, element idx, val, counts)."""
+    n_el, n = el_pos.shape
+    rows = np.empty((2 * n_el, n))
+    for j in range(n_el):
+        for i in range(n):
+            rows[2 * j, i] = el_pos[j, i]
+            rows[2 * j + 1, i] = el_vel[j, i]
+    c_idx, c_val, c_nnz = sparse_rows(control_rows)
+    e_idx, e_val, e_nnz = sparse_rows(rows)
+    return c_idx, c_val, c_nnz, e_idx, e_val, e_nnz
+
+
 def warm_up() -> None:
     """Load every builder from numba's cache (or compile it), before any simulation clock starts."""
     n, n_w, n_el = 2, 1, 1
@@ -534,4 +562,4 @@ def warm_up() -> None:
     radix = np.ones(n_el, dtype=np.int64)
     mode_tables(a, b, kind, vec, vec, vec, par, radix, 3, 1.0, 2, 4)
     sample_pieces(np.zeros((2, 5)), 1.0, 3)
-    sparse_rows(np.zeros((2, 2)))
+    kernel_rows(np.zeros((4, 2)), vec, vec)

@@ -18,6 +18,8 @@ controller without a sample time is continuous.
 
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import dataclass
 
@@ -75,7 +77,7 @@ class CascadeController:
     def continuous(self) -> bool:
         return self.sample_time is None
 
-    @property
+    @functools.cached_property  # asked for by every loop's tick count; the controller is immutable
     def base_period(self) -> float | None:
         periods = [p for p in (self.position.period if self.position else None, self.speed.period,
                                self.current.period if self.current else None) if p is not None]

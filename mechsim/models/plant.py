@@ -95,6 +95,7 @@ class Plant:
             "element_vel": np.array([e.vel for e in self.elements], dtype=float).reshape(count, n),
             "element_inj": np.array([e.inj for e in self.elements], dtype=float).reshape(count, n),
             "element_params": np.array([e.params for e in self.elements], dtype=float).reshape(count, 4),
+            "element_radix": self._radix(),
         }
         for name, value in derived.items():  # writable: numba compiles readonly arrays as other types
             object.__setattr__(self, name, value)
@@ -217,6 +218,9 @@ class Plant:
 
     def radix(self) -> np.ndarray:
         """Weight of each element's code in :meth:`mode_index` (0 for smooth elements)."""
+        return self.element_radix.copy()
+
+    def _radix(self) -> np.ndarray:
         pwl = self.piecewise_elements()
         weights = np.zeros(len(self.elements), dtype=np.int64)
         for position, j in enumerate(pwl):
