@@ -1,10 +1,12 @@
 """Compiled builders of the sampled-data engine's inputs (see :mod:`mechsim.analysis._discrete`).
 
-Every mode's affine dynamics, holding forces, exact zero-order-hold maps and guard rows, built in
-one compiled call each, and piecewise-polynomial references sampled on the tick grid. The readable definition of the mode algebra is
-:meth:`mechsim.models.plant.Plant.affine` / :meth:`~mechsim.models.plant.Plant.holding_rows`;
-the builders here compute the same (tested to 1e-12) because building them with numpy calls on
-11 x 11 matrices cost ~0.5 ms per simulation, more than half the 5M4S axis loop itself.
+Every mode's affine dynamics, holding forces, exact zero-order-hold maps and guard rows
+(:func:`mode_tables`, one call), the sparse controller and element rows (:func:`kernel_rows`) and
+piecewise-polynomial references on the tick grid (:func:`sample_pieces`). The readable definition
+of the mode algebra is :meth:`mechsim.models.plant.Plant.affine` /
+:meth:`~mechsim.models.plant.Plant.holding_rows`; the builders here compute the same (tested to
+1e-12) because building them with numpy calls on 11 x 11 matrices cost ~0.5 ms per simulation,
+more than half the 5M4S axis loop itself.
 
 A mode index m is the mixed-radix number of the element codes: code_j = (m // radix_j) % 3 for
 a piecewise-linear element (radix_j > 0), 0 for a smooth one (:meth:`Plant.radix`).
