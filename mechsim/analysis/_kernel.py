@@ -911,8 +911,8 @@ def ensure_loaded(path: str = "sampled") -> float:
     par = np.zeros((n_el, 4))
     f = np.zeros(n)
     phireq = np.zeros(n_el)
-    switch_modes(x, w, mode, mask, a, b, kind, vec, vec, vec, par, f, phireq)
-    if path == "variable":
+    if path == "variable":  # the sampled path calls these only from inside run_loop
+        switch_modes(x, w, mode, mask, a, b, kind, vec, vec, vec, par, f, phireq)
         rhs(x, w, mode, a, b, kind, vec, vec, vec, par, f, phireq)
         none = np.zeros((0, n))  # no elements: the same types, nothing to divide by
         initial_modes_of(x, w, mode[:0], a, b, kind[:0], none, none, none, par[:0])
