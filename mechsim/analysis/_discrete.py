@@ -57,21 +57,10 @@ class ElementArrays:
 
 
 def element_arrays(plant: Plant) -> ElementArrays:
+    """The kernel's view of the plant's elements (arrays derived with the plant, limits clipped)."""
     return ElementArrays(plant.element_kind, plant.element_pos, plant.element_vel, plant.element_inj,
-                         np.minimum(np.maximum(plant.element_params, -1e300), 1e300), plant.element_radix, 3 ** int(np.count_nonzero(plant.element_radix)))
-
-
-def mode_affines(plant: Plant, elements: ElementArrays):
-    """``([A_m, B_m, e_m], holding rows, key)`` of every mode, compiled (see :mod:`._tables`); the
-    same as :meth:`Plant.affine` and :meth:`Plant.holding_rows` (tested)."""
-    from . import _tables
-
-    e = elements
-    aff, hold, key, status = _tables.mode_affines(plant.a, plant.b, e.kind, e.pos, e.vel, e.inj, e.par, e.radix,
-                                                  e.mode_count)
-    if status == _tables.SINGULAR_CONTACTS:
-        raise ModelError("two friction contacts lock the same motion; merge them into one")
-    return aff, hold, key
+                         np.minimum(np.maximum(plant.element_params, -1e300), 1e300), plant.element_radix,
+                         plant.mode_count())
 
 
 def mode_tables(plant: Plant, h: float, levels: int, elements: ElementArrays | None = None) -> tuple[ZohTables, GuardRows]:

@@ -175,19 +175,18 @@ class Plant:
             a, b, e = projector @ a, projector @ b, projector @ e
         return a, b, e
 
-    def holding_rows(self, modes: tuple[int, ...], affines: dict | None = None) -> np.ndarray:
+    def holding_rows(self, modes: tuple[int, ...]) -> np.ndarray:
         """Rows ``L`` with the holding force of each stuck Coulomb contact
         ``phi_req_j = -L[j] @ [x, w, 1]`` in this mode (zeros for the other elements).
 
         With f the unprojected derivative, ``lambda = (R G)^-1 R f`` (see the module docstring).
-        ``affines``: :meth:`affine` of modes already computed, by mode vector (saves recomputing).
         """
         unstuck = tuple(1 if (e.kind == COULOMB and modes[j] == 0) else modes[j] for j, e in enumerate(self.elements))
         stuck = [j for j, e in enumerate(self.elements) if e.kind == COULOMB and modes[j] == 0]
         rows = np.zeros((len(self.elements), self.order + self.b.shape[1] + 1))
         if not stuck:
             return rows
-        a, b, e = affines[unstuck] if affines is not None and unstuck in affines else self.affine(unstuck)
+        a, b, e = self.affine(unstuck)
         # affine(unstuck) added the sliding force of each stuck contact; a stuck contact has none
         for j in stuck:
             e = e + self.elements[j].inj * self.elements[j].params[0]

@@ -99,10 +99,9 @@ class PiecewiseJerk:
         if not self.segments:
             z = np.zeros_like(t)
             return z + self.start, z, z.copy()
-        table = [tuple(row) for row in self.pieces().tolist()]
+        table = self.pieces()
         if t.ndim == 1 and t.size > 1 and t[0] <= t[-1] and np.all(t[1:] >= t[:-1]):
             return self._sample_sorted(t, table)
-        table = np.array(table)
         index = np.searchsorted(table[:, 0], t, side="right") - 1
         t0, p0, v0, a0, j = table[index].T
         tau = t - t0
@@ -113,14 +112,14 @@ class PiecewiseJerk:
         return value, rate, acc
 
     @staticmethod
-    def _sample_sorted(t: np.ndarray, table: list) -> Triple:
+    def _sample_sorted(t: np.ndarray, table: np.ndarray) -> Triple:
         """The same polynomials on an increasing grid, one slice per segment: the usual case (a
         simulation grid), ~5x faster than gathering segment coefficients for every sample."""
         value, rate, acc = np.empty_like(t), np.empty_like(t), np.empty_like(t)
-        edges = np.searchsorted(t, [row[0] for row in table[1:]], side="left")
+        edges = np.searchsorted(t, table[1:, 0], side="left")
         starts = np.concatenate([[0], edges])
         stops = np.concatenate([edges, [t.size]])
-        for i, (t0, p0, v0, a0, j) in enumerate(table):
+        for i, (t0, p0, v0, a0, j) in enumerate(table.tolist()):
             lo, hi = starts[i], stops[i]
             if lo >= hi:
                 continue

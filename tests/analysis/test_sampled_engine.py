@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg
 
 from mechsim.analysis import _kernel, _tables
-from mechsim.analysis._discrete import element_arrays, kernel_rows, mode_affines, mode_tables, padded_width
+from mechsim.analysis._discrete import element_arrays, kernel_rows, mode_tables, padded_width
 from mechsim.errors import ModelError
 from mechsim.analysis.simulate import simulate
 from mechsim.case import load_case
@@ -53,7 +53,9 @@ def test_compiled_mode_algebra_is_the_plant_definition(stem):
     """The compiled [A_m, B_m, e_m] and holding rows of every mode against Plant.affine and
     Plant.holding_rows (numpy, the readable definition), to 1e-12 of the largest entry."""
     (plant, *_), _ = case_setup(stem)
-    aff, hold, key = mode_affines(plant, element_arrays(plant))
+    e = element_arrays(plant)
+    aff, hold, key, status = _tables.mode_affines(plant.a, plant.b, e.kind, e.pos, e.vel, e.inj, e.par, e.radix, e.mode_count)
+    assert status == 0
     n, n_w = plant.order, plant.b.shape[1]
     by_key = {}
     for vector in plant.all_modes():
@@ -77,7 +79,7 @@ def test_two_stuck_contacts_on_one_motion_are_reported():
     (plant, *_), _ = case_setup("emps")
     twin = replace(plant, elements=plant.elements + (replace(plant.elements[0], name="twin"),))
     with pytest.raises(ModelError, match="lock the same motion"):
-        mode_affines(twin, element_arrays(twin))
+        mode_tables(twin, 1e-3, 0)
 
 
 def _guards_say_consistent(guards, m, xw):
