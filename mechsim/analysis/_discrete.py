@@ -24,6 +24,12 @@ def padded_width(n_q: int) -> int:
     return (n_q + 3) // 4 * 4 if n_q <= 12 else (n_q + 15) // 16 * 16
 
 
+def padded_rows(n: int) -> int:
+    """Rows of the kernel's one-sample product for n states: n rounded up to a multiple of 4, so
+    that it runs over whole vectors of 4 (the extra rows are zero and their results unused)."""
+    return (n + 3) // 4 * 4
+
+
 @dataclass(frozen=True, eq=False)
 class ZohTables:
     """Exact zero-order-hold maps of every mode m over ``h / 2^(levels - l)``, ``l = 0 .. levels``.
@@ -38,8 +44,8 @@ class ZohTables:
     gamma: np.ndarray  # (modes, levels + 1, n, n_w)
     affine: np.ndarray  # (modes, levels + 1, n)
     hold: np.ndarray  # (modes, elements, n + n_w + 1)
-    step_t: np.ndarray  # (modes, padded_width(n + n_w), n); zero rows beyond n + n_w
-    step_c: np.ndarray  # (modes, n)
+    step_t: np.ndarray  # (modes, padded_width(n + n_w), padded_rows(n)); zero beyond n + n_w rows, n columns
+    step_c: np.ndarray  # (modes, padded_rows(n)); zero beyond n
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,7 +83,8 @@ def mode_tables(plant: Plant, h: float, levels: int, elements: ElementArrays | N
 
     e = element_arrays(plant) if elements is None else elements
     width = padded_width(plant.order + plant.b.shape[1])
-    out = _tables.mode_tables(plant.a, plant.b, e.kind, e.pos, e.vel, e.inj, e.par, e.radix, e.mode_count, h, levels, width)
+    out = _tables.mode_tables(plant.a, plant.b, e.kind, e.pos, e.vel, e.inj, e.par, e.radix, e.mode_count, h, levels, width,
+                              padded_rows(plant.order))
     if out[-1] == _tables.SINGULAR_CONTACTS:
         raise ModelError("two friction contacts lock the same motion; merge them into one")
     return ZohTables(*out[:6]), GuardRows(*out[6:14])
@@ -88,7 +95,8 @@ def zoh_tables_none(plant: Plant) -> ZohTables:
     kernel reads no table then)."""
     n, n_w, n_el = plant.order, plant.b.shape[1], len(plant.elements)
     return ZohTables(np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)),
-                     np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, padded_width(n + n_w), n)), np.zeros((1, n)))
+                     np.zeros((1, n_el, n + n_w + 1)), np.zeros((1, padded_width(n + n_w), padded_rows(n))),
+                     np.zeros((1, padded_rows(n))))
 
 
 def kernel_rows(control_rows: np.ndarray, elements: ElementArrays):

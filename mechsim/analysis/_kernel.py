@@ -53,7 +53,7 @@ N_FLOAT_PARAMS = 16
 S_VSET, S_I, S_IC, S_ISET, S_Y1, S_Y2, S_CMD, S_CMD_RAW, S_VMEAS, S_YPOS, S_VERR = range(11)
 N_STATE = 11
 # recorded controller internals (the reference is not recorded: the caller has it on the grid; the
-# applied command is w_rec[:, 0])
+# applied command is column n of the [x, w] record)
 INTERNAL_NAMES = ("position_measured", "speed_setpoint", "speed_measured", "speed_integrator", "command_unsaturated",
                   "current_setpoint")
 N_INTERNAL = len(INTERNAL_NAMES)
@@ -546,28 +546,31 @@ TICKS_DONE, TICKS_BREAK_AWAY, TICKS_EVENT, TICKS_NOT_FINITE = 0, 1, 2, 3
 def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
              a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n, radix, phib, gamb, gmcb, holdb,
              step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
-             x_rec, w_rec, m_rec, c_rec, stats):
+             xw_rec, m_rec, c_rec, stats):
     """Advance the closed loop over ticks k_start .. k_stop-1 (controller, record, plant), recording
     every ``ip[I_REC_EVERY]`` ticks; tick ``ip[I_N_TOTAL]`` (the end) is recorded, not propagated.
 
     ``xw = [x, w, 0..]``: the plant state followed by the inputs held over the sample (and zeros
-    up to a multiple of 4 entries), so that one table ``step_t[m]`` (``[Phi_m, Gamma_m]``
-    transposed, zero rows for the padding) propagates both and the guard rows of mode m read both. The ticks themselves run in :func:`_ticks`, which contains no calls; it
-    stops for the rare work (mode events, a contact breaking away) done here.
+    up to ``padded_width(n + n_w)`` entries), so that one table ``step_t[m]`` (``[Phi_m, Gamma_m]``
+    transposed, zero rows and columns for the padding) propagates both and the guard rows of
+    mode m read both; ``xw_rec`` records its first n + n_w entries. The ticks themselves run in
+    :func:`_ticks`, which contains no calls; it stops for the rare work (mode events, a contact
+    breaking away) done here.
     A run from tick 0 first sets ``mode`` to the modes consistent with the initial state.
     Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
-    n = x_rec.shape[1]
+    n = a.shape[0]
+    n_w = b.shape[1]
     use_zoh = ip[I_USE_ZOH]
     events = 0
     k = k_start
     resume = 0
     if k_start == 0:  # the modes consistent with the initial state, before any command is applied
-        initial_modes_of(xw[:n], xw[n: n + b.shape[1]], mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par)
+        initial_modes_of(xw[:n], xw[n: n + n_w], mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par)
     while k < k_stop:
         m = _mode_index(mode, radix) if use_zoh == 1 else 0
-        why, k = _ticks(k, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
-                        el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
-                        x_rec, w_rec, m_rec, c_rec)
+        why, k = _ticks(k, k_stop, resume, m, n, n_w, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist,
+                        cmd_off, el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
+                        xw_rec, m_rec, c_rec)
         resume = 0
         if why == TICKS_DONE:
             break
@@ -579,7 +582,7 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
             continue
         # TICKS_EVENT: tick k is recorded; its sample crosses a guard (or is always integrated)
         x = xw[:n]
-        w = xw[n: n + b.shape[1]]
+        w = xw[n: n + n_w]
         if use_zoh == 1 and ip[I_EXACT_EVENTS] == 1:
             stats[1] += 1
             count = advance_exact(x, w, mode, ip[I_LEVELS], a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v,
@@ -599,17 +602,18 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
 
 
 @_jit
-def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
-           el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n, x_rec, w_rec, m_rec, c_rec):
+def _ticks(k_start, k_stop, resume, m, n, n_w, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+           el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n, xw_rec, m_rec, c_rec):
     """Ticks k_start .. k_stop-1 while nothing happens: (why it stopped, at which tick).
 
     No calls in here, not even to helpers that are never reached: numba keeps every array of a
     possible call alive around it, and a single such call site measured +18 ns a tick. With
     ``resume`` the first tick skips its controller (already done before a break-away)."""
-    n = x_rec.shape[1]
-    n_w = w_rec.shape[1]
     n_q = n + n_w
-    n_pad = xw.shape[0]  # n_q rounded up to a multiple of 4; step_t[m] has zero rows there
+    n_pad = xw.shape[0]  # padded_width(n_q); step_t[m] has zero rows there
+    # n rounded up to a multiple of 4; step_t and step_c have zero columns there. The product
+    # runs over whole vectors of 4 rows, no scalar remainder (91.7 -> 87.5 ns a tick, 5M4S axis)
+    n_rows = step_t.shape[2]
     off_step = 1 if cmd_off.shape[0] > 1 else 0  # no command offset: one zero, not a zero per tick
     n_el = el_kind.shape[0]
     delay = ip[I_DELAY]
@@ -636,6 +640,9 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
     structure = ip[I_STRUCT]
     anti_windup = ip[I_AW]
     cmd_max = fp[F_CMD_MAX]
+    # back-EMF limit: one multiplication instead of two divisions a tick (the limit then differs from
+    # speed_dependent_limits by an ulp at most)
+    inv_r = 1.0 / fp[F_R] if fp[F_R] > 0.0 else 0.0
     resolution = fp[F_RES]
     inv_res = 1.0 / resolution if resolution > 0.0 else 0.0
     kv = fp[F_KV]
@@ -659,9 +666,9 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
                 omega = 0.0
                 for p in range(rows_n[3]):
                     omega += rows_v[3, p] * xw[rows_i[3, p]]
-                if fp[F_R] > 0.0:
-                    hi = min(cmd_max, max(0.0, (fp[F_U] - fp[F_KE] * omega) / fp[F_R]))
-                    lo = -min(cmd_max, max(0.0, (fp[F_U] + fp[F_KE] * omega) / fp[F_R]))
+                if inv_r > 0.0:
+                    hi = min(cmd_max, max(0.0, (fp[F_U] - fp[F_KE] * omega) * inv_r))
+                    lo = -min(cmd_max, max(0.0, (fp[F_U] + fp[F_KE] * omega) * inv_r))
             # ---- controller
             if control == 1:
                 if has_pos == 1 and phase_pos == 0:
@@ -758,10 +765,8 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
                         return TICKS_BREAK_AWAY, k
         # ---- record the state at t_k with what is applied over [t_k, t_k+1)
         if phase_rec == 0:
-            for i in range(n):
-                x_rec[r_i, i] = xw[i]
-            for i in range(n_w):
-                w_rec[r_i, i] = xw[n + i]
+            for i in range(n_q):  # one row [x, w]: one copy loop instead of two (-3 ns a tick)
+                xw_rec[r_i, i] = xw[i]
             for j in range(n_el):
                 m_rec[r_i, j] = mode[j]
             c_rec[r_i, 0] = cs[S_YPOS]
@@ -805,7 +810,7 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
             x9 = xw[9]
             x10 = xw[10]
             x11 = xw[11]
-            for i in range(n):
+            for i in range(n_rows):
                 s0 = (step_t[m, 0, i] * x0 + step_t[m, 1, i] * x1) + (step_t[m, 2, i] * x2 + step_t[m, 3, i] * x3)
                 s1 = (step_t[m, 4, i] * x4 + step_t[m, 5, i] * x5) + (step_t[m, 6, i] * x6 + step_t[m, 7, i] * x7)
                 s2 = (step_t[m, 8, i] * x8 + step_t[m, 9, i] * x9) + (step_t[m, 10, i] * x10 + step_t[m, 11, i] * x11)
@@ -819,7 +824,7 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
             x5 = xw[5]
             x6 = xw[6]
             x7 = xw[7]
-            for i in range(n):
+            for i in range(n_rows):
                 s0 = (step_t[m, 0, i] * x0 + step_t[m, 1, i] * x1) + (step_t[m, 2, i] * x2 + step_t[m, 3, i] * x3)
                 s1 = (step_t[m, 4, i] * x4 + step_t[m, 5, i] * x5) + (step_t[m, 6, i] * x6 + step_t[m, 7, i] * x7)
                 xn[i] = step_c[m, i] + (s0 + s1)
@@ -828,11 +833,11 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
             x1 = xw[1]
             x2 = xw[2]
             x3 = xw[3]
-            for i in range(n):
+            for i in range(n_rows):
                 s0 = (step_t[m, 0, i] * x0 + step_t[m, 1, i] * x1) + (step_t[m, 2, i] * x2 + step_t[m, 3, i] * x3)
                 xn[i] = step_c[m, i] + s0
         else:  # n_pad a multiple of 16: blocks of 16 columns
-            for i in range(n):
+            for i in range(n_rows):
                 xn[i] = step_c[m, i]
             for block in range(0, n_pad, 16):
                 x0 = xw[block + 0]
@@ -851,7 +856,7 @@ def _ticks(k_start, k_stop, resume, m, xw, mode, cs, dbuf, ip, fp, rows_i, rows_
                 x13 = xw[block + 13]
                 x14 = xw[block + 14]
                 x15 = xw[block + 15]
-                for i in range(n):
+                for i in range(n_rows):
                     s0 = (step_t[m, block + 0, i] * x0 + step_t[m, block + 1, i] * x1) + (step_t[m, block + 2, i] * x2 + step_t[m, block + 3, i] * x3)
                     s1 = (step_t[m, block + 4, i] * x4 + step_t[m, block + 5, i] * x5) + (step_t[m, block + 6, i] * x6 + step_t[m, block + 7, i] * x7)
                     s2 = (step_t[m, block + 8, i] * x8 + step_t[m, block + 9, i] * x9) + (step_t[m, block + 10, i] * x10 + step_t[m, block + 11, i] * x11)
@@ -935,7 +940,7 @@ def ensure_loaded(path: str = "sampled") -> float:
              np.zeros((1, 1, n, n)), np.zeros((1, 1, n, n_w)), np.zeros((1, 1, n)), np.zeros((1, 0, n + n_w + 1)),
              np.zeros((1, n_pad, n)), np.zeros((1, n)), i1, i1.copy(), i2, np.zeros((1, 1)), np.zeros((1, 1)),
              np.zeros((1, 1, 1), dtype=np.int64), np.zeros((1, 1, 1)), i2.copy(),
-             np.zeros((2, n)), np.zeros((2, n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
+             np.zeros((2, n + n_w)), np.zeros((2, 0), dtype=np.int64), np.zeros((2, N_INTERNAL)),
              np.zeros(2, dtype=np.int64))
     # the table builders, called from Python inside the timed region
     from . import _tables

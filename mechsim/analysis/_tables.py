@@ -14,6 +14,8 @@ a piecewise-linear element (radix_j > 0), 0 for a smooth one (:meth:`Plant.radix
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..models.plant import BACKLASH, COULOMB, END_STOP
@@ -148,10 +150,11 @@ def mode_affines(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count):
 
 
 @jit
-def zoh_maps(aff, key, n, h, levels, padded):
+def zoh_maps(aff, key, n, h, levels, padded, rows):
     """Exact hold maps of every mode over ``h / 2^(levels - l)``, l = 0 .. levels:
     (phi, gamma, affine, step_t, step_c) as in :class:`mechsim.analysis._discrete.ZohTables`;
-    ``step_t`` has ``padded`` rows (:func:`mechsim.analysis._discrete.padded_width`), zero beyond n + n_w.
+    ``step_t`` is (modes, padded, rows) and ``step_c`` (modes, rows) (:func:`mechsim.analysis._discrete.padded_width`,
+    :func:`~mechsim.analysis._discrete.padded_rows`), zero beyond n + n_w rows and n columns.
 
     Modes with the same key (same A_m, B_m: only the affine term differs, e.g. a contact sliding
     either way) share one exponential of ``[[A, B, E], [0, 0, 0]] tau`` with one column of E each.
@@ -211,8 +214,8 @@ def zoh_maps(aff, key, n, h, levels, padded):
             continue
         power = expm_top(generator, n, h / 2.0 ** (levels - first), scaling)
         square_up(power, first, last, group_of, column, n, n_w, phi, gamma, affine)
-    step_t = np.zeros((count, padded, n))
-    step_c = np.empty((count, n))
+    step_t = np.zeros((count, padded, rows))
+    step_c = np.zeros((count, rows))
     for m in range(count):
         for i in range(n):
             for q in range(n):
@@ -224,7 +227,7 @@ def zoh_maps(aff, key, n, h, levels, padded):
 
 
 @jit
-def mode_tables(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count, h, levels, padded):
+def mode_tables(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count, h, levels, padded, rows):
     """Everything the exact path reads, in one call (one numba load and one dispatch instead of
     three): :func:`mode_affines`, :func:`zoh_maps`, :func:`guard_tables`. Returns (phi, gamma,
     affine, hold, step_t, step_c, the eight guard arrays, status); with status
@@ -233,7 +236,7 @@ def mode_tables(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count, h, 
     aff, hold, key, status = mode_affines(a, b, el_kind, el_pos, el_vel, el_inj, el_par, radix, count)
     if status != 0:
         aff[:] = 0.0
-    phi, gamma, affine, step_t, step_c = zoh_maps(aff, key, n, h, levels, padded)
+    phi, gamma, affine, step_t, step_c = zoh_maps(aff, key, n, h, levels, padded, rows)
     rows, holds, sign, thr, c0, idx, val, nnz = guard_tables(el_kind, el_pos, el_vel, el_par, radix, count, hold,
                                                              b.shape[1])
     return phi, gamma, affine, hold, step_t, step_c, rows, holds, sign, thr, c0, idx, val, nnz, status
@@ -252,6 +255,18 @@ def _square_top(top, nxt, n, size):
     for i in range(n):
         for q in range(size):
             top[i, q] = nxt[i, q]
+
+
+@jit
+def _product_top(left, right, out, n, size):
+    """``out <- left[:, :n] @ right``: the top rows of a product whose right factor has zero rows below n."""
+    for i in range(n):
+        for q in range(size):
+            out[i, q] = 0.0
+        for p in range(n):
+            coefficient = left[i, p]
+            for q in range(size):
+                out[i, q] += coefficient * right[p, q]
 
 
 @jit
@@ -322,15 +337,18 @@ def expm_top(generators, n, tau, scaling):
 
     Balancing, scaling and squaring with a Taylor series: A is balanced by the powers of two
     ``scaling[g]`` (:func:`_balance`, an exact similarity), the balanced X tau divided by 2^s so
-    that its 1-norm is at most 1/2, the series summed until the next term bound ``|X|^(K+1) / (K+1)!`` is below
-    1e-17, then squared s times, all on the n non-zero rows. Balancing matters: the stiff springs
+    that its 1-norm is at most 1/2, the series taken to a degree K (a multiple of 4) past which the
+    term bound ``|X|^(K+1) / (K+1)!`` is below 1e-17 and evaluated by Paterson-Stockmeyer, then
+    squared s times, all on the n non-zero rows. Balancing matters: the stiff springs
     of the 5M4S axis give |X tau|_1 = 8e5 over one 8 kHz sample, 10 once balanced (5 squarings
     instead of 21, each adding its rounding). Agrees with scipy.linalg.expm to ~1e-15 relative."""
     n_groups = generators.shape[0]
     size = generators.shape[2]
     out = np.empty((n_groups, n, size))
     x = np.empty((n, size))
-    term = np.empty((n, size))
+    x2 = np.empty((n, size))
+    x3 = np.empty((n, size))
+    x4 = np.empty((n, size))
     nxt = np.empty((n, size))
     top = np.empty((n, size))
     for g in range(n_groups):
@@ -358,24 +376,37 @@ def expm_top(generators, n, tau, scaling):
         while bound > 1e-17 and terms < 40:
             terms += 1
             bound *= norm / terms
-        # top rows of exp(X / 2^s) = I + X + X^2 / 2 + ...
+        blocks = (terms + 3) // 4  # degree rounded up to 4 * blocks: more terms only add accuracy
+        # top rows of exp(X / 2^s) ~ sum_k X^k / k!, k <= 4 * blocks, by Paterson-Stockmeyer:
+        # X^2, X^3, X^4, then Horner in X^4 over blocks B_j = sum_i X^i / (4j + i)!, i < 4
+        # (3 + blocks - 1 products instead of 4 * blocks - 1 for the plain series: 6 against 15
+        # at degree 16). Every factor on the right has zero rows below n, so a product's top rows
+        # are left[:, :n] @ right and the identity parts of the left factor never meet a
+        # non-zero row; the identity only adds 1/k! on the diagonal of the top-left block.
         for i in range(n):
             for q in range(size):
                 x[i, q] *= scale
-                term[i, q] = x[i, q]
-                top[i, q] = x[i, q] + (1.0 if i == q else 0.0)
-        for k in range(2, terms + 1):
-            for i in range(n):
-                for q in range(size):
-                    nxt[i, q] = 0.0
-                for p in range(n):
-                    coefficient = term[i, p] / k
+        _product_top(x, x, x2, n, size)
+        _product_top(x2, x, x3, n, size)
+        _product_top(x3, x, x4, n, size)
+        coefficient = 1.0 / math.gamma(4 * blocks + 1.0)
+        for i in range(n):
+            for q in range(size):
+                top[i, q] = coefficient * x4[i, q]
+        for j in range(blocks - 1, -1, -1):
+            if j < blocks - 1:
+                _product_top(top, x4, nxt, n, size)
+                for i in range(n):
                     for q in range(size):
-                        nxt[i, q] += coefficient * x[p, q]
+                        top[i, q] = nxt[i, q]
+            c0 = 1.0 / math.gamma(4 * j + 1.0)
+            c1 = 1.0 / math.gamma(4 * j + 2.0)
+            c2 = 1.0 / math.gamma(4 * j + 3.0)
+            c3 = 1.0 / math.gamma(4 * j + 4.0)
             for i in range(n):
                 for q in range(size):
-                    term[i, q] = nxt[i, q]
-                    top[i, q] += nxt[i, q]
+                    top[i, q] += c1 * x[i, q] + c2 * x2[i, q] + c3 * x3[i, q]
+                top[i, i] += c0
         for _ in range(squarings):
             _square_top(top, nxt, n, size)
         for i in range(n):
@@ -562,6 +593,6 @@ def warm_up() -> None:
     vec = np.zeros((n_el, n))
     par = np.ones((n_el, 4))
     radix = np.ones(n_el, dtype=np.int64)
-    mode_tables(a, b, kind, vec, vec, vec, par, radix, 3, 1.0, 2, 4)
+    mode_tables(a, b, kind, vec, vec, vec, par, radix, 3, 1.0, 2, 4, 4)
     sample_pieces(np.zeros((2, 5)), 1.0, 3)
     kernel_rows(np.zeros((4, 2)), vec, vec)

@@ -333,8 +333,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     cs[k.S_Y1], cs[k.S_Y2] = cs_y1, cs_y2
     dbuf = np.zeros(max(1, (controller.delay if controller else 0) + 1))
     n_rec = n_total // rec_every + 1
-    x_rec = np.empty((n_rec, n))  # every row is written: ticks 0, R, 2R, .. n_total
-    w_rec = np.zeros((n_rec, n_w))
+    xw_rec = np.empty((n_rec, n + n_w))  # [x, w] of every recorded tick (0, R, 2R, .. n_total): all rows written
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
     c_rec = np.empty((n_rec, k.N_INTERNAL))
     stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
@@ -342,7 +341,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     args = (xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
             el_i, el_v, el_n, radix, tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
             tables.step_c, guards.count, guards.hold, guards.sign,
-            guards.thr, guards.c0, guards.idx, guards.val, guards.nnz, x_rec, w_rec, m_rec, c_rec, stats)
+            guards.thr, guards.c0, guards.idx, guards.val, guards.nnz, xw_rec, m_rec, c_rec, stats)
     events = 0
     tick = 0
     chunk = n_total + 1
@@ -381,7 +380,7 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
         notes.append(f"in {int(stats[0])} sample(s) a friction contact chattered at its breakaway force (stiff parts "
                      "vibrating while the force hovers at the limit); it was held stuck at the limit for the rest of "
                      "those samples")
-    result = _assemble(plant, controller, name, time_grid, x_rec, w_rec, m_rec, ref[::rec_every, :2], c_rec, duration, notes=notes,
+    result = _assemble(plant, controller, name, time_grid, xw_rec[:, :n], xw_rec[:, n:], m_rec, ref[::rec_every, :2], c_rec, duration, notes=notes,
                        steps=n_total, events=events, method=method_name, sample_time=h,
                        substeps=nsub if (not use_zoh or (plant.elements and not exact_events)) else None, start=start,
                        jit_seconds=jit_seconds, integration_seconds=integration_seconds)

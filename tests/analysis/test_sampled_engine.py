@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg
 
 from mechsim.analysis import _kernel, _tables
-from mechsim.analysis._discrete import element_arrays, kernel_rows, mode_tables, padded_width
+from mechsim.analysis._discrete import element_arrays, kernel_rows, mode_tables, padded_rows, padded_width
 from mechsim.errors import ModelError
 from mechsim.analysis.simulate import simulate
 from mechsim.case import load_case
@@ -44,8 +44,10 @@ def test_hold_maps_match_scipy_expm(stem):
                               (tables.affine[m, level], reference[:n, -1])):
                 scale = max(np.max(np.abs(want)), 1e-300)
                 assert np.max(np.abs(got - want)) <= 1e-12 * scale, (vector, level)
-        np.testing.assert_array_equal(tables.step_t[m, : n + n_w], np.concatenate([tables.phi[m, -1], tables.gamma[m, -1]], axis=1).T)
-        assert tables.step_t.shape[1] == padded_width(n + n_w) and not np.any(tables.step_t[m, n + n_w:])
+        np.testing.assert_array_equal(tables.step_t[m, : n + n_w, :n], np.concatenate([tables.phi[m, -1], tables.gamma[m, -1]], axis=1).T)
+        np.testing.assert_array_equal(tables.step_c[m, :n], tables.affine[m, -1])
+        assert tables.step_t.shape[1:] == (padded_width(n + n_w), padded_rows(n)) and tables.step_c.shape[1] == padded_rows(n)
+        assert not np.any(tables.step_t[m, n + n_w:]) and not np.any(tables.step_t[m, :, n:]) and not np.any(tables.step_c[m, n:])
 
 
 @pytest.mark.parametrize("stem", ["sicomat_5m4s_axis", "aew_radar_scanner", "emps"])
