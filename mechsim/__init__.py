@@ -6,14 +6,22 @@ Public API (imports nothing heavy; click and matplotlib are never imported here)
 >>> case = load_case("cases/sicomat_5m4s.yaml")  # doctest: +SKIP
 """
 
-from importlib.metadata import PackageNotFoundError, version as _version
+from .case import Case, load_case
+from .errors import CaseError, MechsimError
 
-try:
-    __version__ = _version("mechsim")
-except PackageNotFoundError:  # running from a source tree that was not installed
-    __version__ = "0.0.0+unknown"
 
-from .case import Case, load_case  # noqa: E402
-from .errors import CaseError, MechsimError  # noqa: E402
+def __getattr__(name: str):
+    # the version is looked up on first use: importlib.metadata (with the email package it
+    # parses metadata with) costs ~40 ms of every command's start-up otherwise
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("mechsim")
+        except PackageNotFoundError:  # running from a source tree that was not installed
+            value = "0.0.0+unknown"
+        globals()["__version__"] = value
+        return value
+    raise AttributeError(f"module 'mechsim' has no attribute {name!r}")
 
 __all__ = ["Case", "CaseError", "MechsimError", "load_case", "__version__"]

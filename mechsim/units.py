@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from fractions import Fraction
 from functools import lru_cache
 
 # Exponents of (mass, length, time, current, temperature) -- enough for mechatronics.
@@ -167,36 +168,62 @@ def _registry():
         return pint.UnitRegistry()
 
 
-# Coherent SI units (factor exactly 1), so products and quotients of them need no pint at all:
-# a case written in plain SI units ("95.1 kg", "203.5 N*s/m") loads without importing pint (0.3 s).
+# Coherent SI units (factor exactly 1), the gram, and these with a decimal SI prefix, so products
+# and quotients of them need no pint at all: a case written in SI units ("95.1 kg", "203.5 N*s/m",
+# "5 mm", "1 ms") loads without importing pint (0.3 s). Every prefixed symbol is checked against
+# pint in the tests.
 _COHERENT: dict[str, Dimension] = {
     "kg": (1, 0, 0, 0, 0), "m": (0, 1, 0, 0, 0), "s": (0, 0, 1, 0, 0), "A": (0, 0, 0, 1, 0),
     "K": (0, 0, 0, 0, 1), "N": (1, 1, -2, 0, 0), "J": (1, 2, -2, 0, 0), "W": (1, 2, -3, 0, 0),
     "V": (1, 2, -3, -1, 0), "ohm": (1, 2, -3, -2, 0), "H": (1, 2, -2, -2, 0), "Pa": (1, -1, -2, 0, 0),
     "Hz": (0, 0, -1, 0, 0), "rad": (0, 0, 0, 0, 0),
 }
-_COHERENT_EXPRESSION = re.compile(r"^[A-Za-z]+(\^-?\d+)?([*/][A-Za-z]+(\^-?\d+)?)*$")
+_PREFIXES = {"n": -9, "u": -6, "m": -3, "c": -2, "d": -1, "k": 3, "M": 6, "G": 9}
 
 
-def _coherent(unit: str) -> Dimension | None:
-    """Dimension of a product/quotient of coherent SI symbols (``N*s/m``, ``kg*m^2``), else None.
+def _symbol(token: str) -> tuple[int, Dimension] | None:
+    """(power of ten, dimension) of one symbol: coherent, the gram, or a prefixed one of these."""
+    if token in _COHERENT:
+        return 0, _COHERENT[token]
+    if token == "g":
+        return -3, _COHERENT["kg"]
+    if len(token) > 1 and token[0] in _PREFIXES and token[1:] != "kg":  # no prefix on a prefixed kg
+        base = _symbol(token[1:]) if token[1:] in _COHERENT or token[1:] == "g" else None
+        if base is not None:
+            return _PREFIXES[token[0]] + base[0], base[1]
+    return None
 
-    Left to right as written: ``a/b*c`` is ``(a/b)*c``, which is how pint reads it too.
+
+_SI_EXPRESSION = re.compile(r"^(1/)?[A-Za-z]+(\^-?\d+)?([*/][A-Za-z]+(\^-?\d+)?)*$")
+
+
+def _si_expression(unit: str) -> tuple[float, Dimension] | None:
+    """Factor and dimension of a product/quotient of (prefixed) SI symbols (``N*s/m``, ``mm``,
+    ``1/ms``, ``kg*m^2``) or of ``%``, else None (then pint reads it).
+
+    Left to right as written: ``a/b*c`` is ``(a/b)*c``, which is how pint reads it too. The
+    factor is the correctly rounded power of ten, as pint's own arithmetic gives to an ulp.
     """
     text = unit.replace(" ", "").replace("**", "^")
-    if not _COHERENT_EXPRESSION.match(text):
+    if text == "%":
+        return 0.01, (0, 0, 0, 0, 0)
+    if not _SI_EXPRESSION.match(text):
         return None
     total = [0, 0, 0, 0, 0]
-    for sign, token in re.findall(r"([*/]?)([A-Za-z]+(?:\^-?\d+)?)", text):
+    ten = 0
+    for sign, token in re.findall(r"(^1/|[*/]?)([A-Za-z]+(?:\^-?\d+)?)", text):
         symbol, _, power = token.partition("^")
-        if symbol not in _COHERENT:
+        found = _symbol(symbol)
+        if found is None:
             return None
         exponent = int(power) if power else 1
-        if sign == "/":
+        if sign in ("/", "1/"):
             exponent = -exponent
-        for i, e in enumerate(_COHERENT[symbol]):
+        ten += found[0] * exponent
+        for i, e in enumerate(found[1]):
             total[i] += e * exponent
-    return tuple(total)  # type: ignore[return-value]
+    factor = 1.0 if ten == 0 else float(Fraction(10) ** ten)
+    return factor, tuple(total)  # type: ignore[return-value]
 
 
 @lru_cache(maxsize=4096)
@@ -205,9 +232,9 @@ def unit_factor(unit: str) -> tuple[float, Dimension]:
     unit = unit.strip()
     if unit in ("", "1", "-"):
         return 1.0, DIMENSIONS["dimensionless"]
-    coherent = _coherent(unit)
-    if coherent is not None:
-        return 1.0, coherent
+    known = _si_expression(unit)
+    if known is not None:
+        return known
     import pint
 
     text = normalise_unit(unit)

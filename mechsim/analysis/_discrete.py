@@ -65,7 +65,7 @@ class ElementArrays:
 def element_arrays(plant: Plant) -> ElementArrays:
     """The kernel's view of the plant's elements (arrays derived with the plant, limits clipped)."""
     return ElementArrays(plant.element_kind, plant.element_pos, plant.element_vel, plant.element_inj,
-                         np.minimum(np.maximum(plant.element_params, -1e300), 1e300), plant.element_radix,
+                         plant.element_params, plant.element_radix,
                          plant.mode_count())
 
 

@@ -543,7 +543,7 @@ TICKS_DONE, TICKS_BREAK_AWAY, TICKS_EVENT, TICKS_NOT_FINITE = 0, 1, 2, 3
 
 
 @_jit
-def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+def run_loop(k_start, k_stop, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
              a, b, el_kind, el_pos, el_vel, el_inj, el_par, el_i, el_v, el_n, radix, phib, gamb, gmcb, holdb,
              step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
              xw_rec, m_rec, c_rec, stats):
@@ -553,7 +553,9 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
     ``xw = [x, w, 0..]``: the plant state followed by the inputs held over the sample (and zeros
     up to ``padded_width(n + n_w)`` entries), so that one table ``step_t[m]`` (``[Phi_m, Gamma_m]``
     transposed, zero rows and columns for the padding) propagates both and the guard rows of
-    mode m read both; ``xw_rec`` records its first n + n_w entries. The ticks themselves run in
+    mode m read both; ``xw_rec`` records its first n + n_w entries. ``xn`` (as long as ``xw``)
+    receives the state at the end of a sample before it is accepted. The caller places ``xw``,
+    ``xn``, ``cs`` and ``dbuf`` on cache lines of their own (:func:`working_arrays`). The ticks themselves run in
     :func:`_ticks`, which contains no calls; it stops for the rare work (mode events, a contact
     breaking away) done here.
     A run from tick 0 first sets ``mode`` to the modes consistent with the initial state.
@@ -568,7 +570,7 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
         initial_modes_of(xw[:n], xw[n: n + n_w], mode, a, b, el_kind, el_pos, el_vel, el_inj, el_par)
     while k < k_stop:
         m = _mode_index(mode, radix) if use_zoh == 1 else 0
-        why, k = _ticks(k, k_stop, resume, m, n, n_w, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist,
+        why, k = _ticks(k, k_stop, resume, m, n, n_w, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist,
                         cmd_off, el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n,
                         xw_rec, m_rec, c_rec)
         resume = 0
@@ -602,7 +604,7 @@ def run_loop(k_start, k_stop, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n
 
 
 @_jit
-def _ticks(k_start, k_stop, resume, m, n, n_w, xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
+def _ticks(k_start, k_stop, resume, m, n, n_w, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
            el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n, xw_rec, m_rec, c_rec):
     """Ticks k_start .. k_stop-1 while nothing happens: (why it stopped, at which tick).
 
@@ -618,7 +620,6 @@ def _ticks(k_start, k_stop, resume, m, n, n_w, xw, mode, cs, dbuf, ip, fp, rows_
     n_el = el_kind.shape[0]
     delay = ip[I_DELAY]
     rec_every = ip[I_REC_EVERY]
-    xn = np.empty(n_pad)
     # tick counters instead of k % n per tick (integer divisions)
     n_pos = ip[I_N_POS]
     n_spd = ip[I_N_SPD]
@@ -887,6 +888,19 @@ def _ticks(k_start, k_stop, resume, m, n, n_w, xw, mode, cs, dbuf, ip, fp, rows_
     return TICKS_DONE, k_stop
 
 
+def working_arrays(n_pad: int, delay: int):
+    """(xw, xn, cs, dbuf) of the loop, each starting on a 64-byte cache line of one block.
+
+    Where malloc happens to put these small, per-tick written arrays relative to each other
+    changed the 5M4S loop from 84 to 99 ns a tick (xw and xn sharing a cache line, or loads and
+    stores aliasing); placed like this it is the same in every run."""
+    span, cs_span = (n_pad + 7) // 8 * 8, (N_STATE + 7) // 8 * 8  # doubles, whole cache lines
+    block = np.zeros(2 * span + cs_span + delay + 1 + 8)
+    a = (-block.ctypes.data) % 64 // 8
+    b, c, d = a + span, a + 2 * span, a + 2 * span + cs_span
+    return block[a: a + n_pad], block[b: b + n_pad], block[c: c + N_STATE], block[d: d + delay + 1]
+
+
 _LOADED: set[str] = set()  # the paths of ensure_loaded done in this process
 
 
@@ -933,7 +947,7 @@ def ensure_loaded(path: str = "sampled") -> float:
     i1 = np.zeros(1, dtype=np.int64)
     i2 = np.zeros((1, 1), dtype=np.int64)
     n_pad = 4  # n + n_w rounded up to a multiple of 4
-    run_loop(0, 1, np.zeros(n_pad), np.zeros(0, dtype=np.int64), np.zeros(N_STATE), np.zeros(1), ip, fp, z_i, np.zeros((4, n)),
+    run_loop(0, 1, np.zeros(n_pad), np.zeros(n_pad), np.zeros(0, dtype=np.int64), np.zeros(N_STATE), np.zeros(1), ip, fp, z_i, np.zeros((4, n)),
              np.zeros(4, dtype=np.int64), np.zeros((2, 3)), np.zeros((2, 0)), np.zeros(2), a, np.zeros((n, n_w)),
              np.zeros(0, dtype=np.int64), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, 4)),
              np.zeros((0, n), dtype=np.int64), np.zeros((0, n)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),

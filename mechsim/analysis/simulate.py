@@ -319,7 +319,10 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
     ip[k.I_LEVELS] = levels
     ip[k.I_EXACT_EVENTS] = 1 if exact_events else 0
     mode = np.zeros(len(plant.elements), dtype=np.int64)  # run_loop sets the initial modes at tick 0
-    xw = np.zeros(padded_width(n + n_w))  # [x, w] and zeros up to a multiple of 4 (the kernel's layout)
+    delay = controller.delay if controller else 0
+    # [x, w] and zeros up to padded_width (the kernel's layout), the next state, the controller's
+    # state and its delay line
+    xw, xn, cs, dbuf = k.working_arrays(padded_width(n + n_w), delay)
     xw[:n] = x0
     if controller is not None and controller.speed.from_position is not None:
         # position history consistent with the initial velocity, so the derived speed starts right
@@ -329,16 +332,14 @@ def _simulate_sampled(plant, controller, duration, reference, disturbances, x0, 
         cs_y1, cs_y2 = y0 - v0 * period, y0 - 2 * v0 * period
     else:
         cs_y1 = cs_y2 = 0.0
-    cs = np.zeros(k.N_STATE)
     cs[k.S_Y1], cs[k.S_Y2] = cs_y1, cs_y2
-    dbuf = np.zeros(max(1, (controller.delay if controller else 0) + 1))
     n_rec = n_total // rec_every + 1
     xw_rec = np.empty((n_rec, n + n_w))  # [x, w] of every recorded tick (0, R, 2R, .. n_total): all rows written
     m_rec = np.zeros((n_rec, len(plant.elements)), dtype=np.int64)
     c_rec = np.empty((n_rec, k.N_INTERNAL))
     stats = np.zeros(2, dtype=np.int64)  # [samples where chattering friction was held at its limit, exact-path samples]
     (rows_i, rows_v, rows_n), (el_i, el_v, el_n) = kernel_rows(rows, elements)
-    args = (xw, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
+    args = (xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, offset, a, b, kind, pos, vel, inj, par,
             el_i, el_v, el_n, radix, tables.phi, tables.gamma, tables.affine, tables.hold, tables.step_t,
             tables.step_c, guards.count, guards.hold, guards.sign,
             guards.thr, guards.c0, guards.idx, guards.val, guards.nnz, xw_rec, m_rec, c_rec, stats)

@@ -20,7 +20,6 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import click  # noqa: E402
 
-from .. import __version__  # noqa: E402
 from .errors import run_guarded  # noqa: E402
 
 COMMANDS = {
@@ -50,6 +49,15 @@ Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis faile
 """
 
 
+def _print_version(ctx: click.Context, _param, value: bool) -> None:
+    if not value or ctx.resilient_parsing:
+        return
+    from .. import __version__
+
+    click.echo(f"mechsim, version {__version__}")
+    ctx.exit()
+
+
 class MechsimGroup(click.Group):
     """A click group that loads its commands lazily and funnels mechsim errors to exit codes."""
 
@@ -69,7 +77,8 @@ class MechsimGroup(click.Group):
 
 
 @click.group(cls=MechsimGroup, epilog=EPILOG, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
-@click.version_option(__version__, "--version", prog_name="mechsim")
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
+              help="Show the version and exit.")
 @click.option("-v", "--verbose", count=True, help="More log output on stderr (-vv for debug messages).")
 @click.option("-q", "--quiet", is_flag=True, help="Only errors on stderr; no progress.")
 @click.option("--debug", is_flag=True, help="Show Python tracebacks for errors.")

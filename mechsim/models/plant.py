@@ -94,7 +94,8 @@ class Plant:
             "element_pos": np.array([e.pos for e in self.elements], dtype=float).reshape(count, n),
             "element_vel": np.array([e.vel for e in self.elements], dtype=float).reshape(count, n),
             "element_inj": np.array([e.inj for e in self.elements], dtype=float).reshape(count, n),
-            "element_params": np.array([e.params for e in self.elements], dtype=float).reshape(count, 4),
+            # an end stop open on one side has an infinite limit: +-1e300 keeps arithmetic on it finite
+            "element_params": np.clip(np.array([e.params for e in self.elements], dtype=float).reshape(count, 4), -1e300, 1e300),
             "element_radix": self._radix(),
         }
         for name, value in derived.items():  # writable: numba compiles readonly arrays as other types
@@ -375,7 +376,9 @@ def derivatives(plant: Plant, x: np.ndarray, w: np.ndarray, modes: np.ndarray) -
     ``x`` (k, n), ``w`` (k, n_w), ``modes`` (k, n_el). Stuck contacts get their holding force
     and the projected derivative, as in the simulation kernel.
     """
-    f = x @ plant.a.T + w @ plant.b.T
+    f = x @ plant.a.T
+    for j in range(w.shape[1]):  # column by column: a (k, 1) @ (1, n) matmul is 6x slower than this
+        f += w[:, j, None] * plant.b[:, j]
     forces = np.zeros((x.shape[0], len(plant.elements)))
     coulomb = [j for j, e in enumerate(plant.elements) if e.kind == COULOMB]
     for j, element in enumerate(plant.elements):

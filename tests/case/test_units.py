@@ -58,3 +58,47 @@ def test_not_a_quantity():
 def test_nm_is_newton_metre_not_nonsense():
     assert normalise_unit("Nm") == "N*m"
     assert normalise_unit("kgm2") == "kg*m^2"
+
+
+def _pint_factor(unit: str):
+    """pint's own reading (the registry mechsim uses), as (factor, exponents of kg, m, s, A, K)."""
+    from mechsim.units import _registry
+
+    quantity = _registry().Quantity(1.0, unit).to_base_units()
+    dims = quantity.dimensionality
+    return quantity.magnitude, tuple(int(dims.get(b, 0)) for b in ("[mass]", "[length]", "[time]", "[current]", "[temperature]"))
+
+
+def test_prefixed_si_symbols_read_without_pint_agree_with_pint():
+    """The pint-free reading of every prefixed SI symbol (and a few expressions of them) gives
+    pint's factor to 1e-15 and pint's dimension; a case in such units does not import pint."""
+    from mechsim.units import _COHERENT, _PREFIXES, _si_expression
+
+    symbols = [prefix + symbol for prefix in _PREFIXES for symbol in [*_COHERENT, "g"] if symbol != "kg"]
+    expressions = ["%", "1/s", "1/ms", "N*s/m", "mN*m/A", "g*cm^2", "mm^2", "N/mm", "kN*m/rad", "uV*s/rad", "m/s^2"]
+    checked = 0
+    for unit in symbols + expressions:
+        fast = _si_expression(unit)
+        assert fast is not None, unit
+        if unit == "%":
+            assert fast == (0.01, (0, 0, 0, 0, 0))
+            continue
+        factor, dimension = _pint_factor(unit)
+        assert fast[1] == dimension, unit
+        assert abs(fast[0] - factor) <= 1e-15 * abs(factor), (unit, fast[0], factor)
+        checked += 1
+    assert checked == len(symbols) + len(expressions) - 1
+    # spellings pint must read (aliases, non-SI units, brackets) are not taken by the fast path
+    for unit in ("Nm", "mNm", "rpm", "deg", "V/(m/s)", "mm2", "kgm", "min", "h"):
+        assert _si_expression(unit) is None, unit
+
+
+def test_si_case_loads_without_pint():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    code = "import sys; from mechsim import load_case; load_case('cases/emps.yaml'); print('pint' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
