@@ -2,7 +2,7 @@
 side by side in one process, on the SICOMAT 5M4S closed loop (8 kHz, 1 s) and on EMPS (1 kHz,
 25 s), plus the whole `mechsim simulate cases/emps.yaml` command against the naive script.
 
-    python benchmarks/simulate.py [--repeat 5] [--skip-commands]
+    python benchmarks/simulate.py [--repeat 20] [--skip-commands]
 
 For each loop: wall time, real-time factor (simulated s per wall s), ratio to mechsim, and the
 largest difference of the position from mechsim's. The alternatives get the same plant matrices
@@ -94,16 +94,19 @@ class Loop:
 
 
 def time_mechsim(loop: Loop, repeat: int):
+    """Best of ``repeat`` simulations in this process (each builds its own hold tables), and the
+    median wall time: the first runs of a process are slower (cold caches), later ones scatter."""
     _kernel.ensure_loaded()
-    best, result = None, None
+    best, result, walls = None, None, []
     for _ in range(repeat):
         run = simulate(loop.plant, loop.controller, duration=loop.duration, reference=loop.reference,
                        disturbances=loop.disturbances, x0=loop.x0)
+        walls.append(run.wall_time_s)
         if best is None or run.wall_time_s < best.wall_time_s:
             best = run
         result = run
     position = result[loop.controller.position.output]
-    return best.wall_time_s, position, best
+    return best.wall_time_s, position, best, float(np.median(walls))
 
 
 def time_naive_solve_ivp(loop: Loop):
@@ -178,7 +181,7 @@ def compare(name: str, case: Path, repeat: int, target: float) -> None:
     loop = Loop(case)
     print(f"\n{name}: {loop.duration:g} s at {1 / loop.h:g} Hz ({loop.n} samples), {loop.plant.order} states, "
           f"{len(loop.plant.elements)} non-linear element(s)")
-    t_ms, pos_ms, result = time_mechsim(loop, repeat)
+    t_ms, pos_ms, result, median = time_mechsim(loop, repeat)
     scale = np.max(np.abs(pos_ms))
     rows = [("mechsim (exact ZOH, compiled loop)", t_ms, pos_ms)]
     t_ivp, pos_ivp = time_naive_solve_ivp(loop)
@@ -197,7 +200,7 @@ def compare(name: str, case: Path, repeat: int, target: float) -> None:
           f"{loop.duration / loop_s:.0f} x real time)")
     verdict = "met" if loop.duration / t_ms >= target else "NOT met"
     print(f"  target: real-time factor >= {target:g} (whole wall time, best of {repeat} in this process): "
-          f"{loop.duration / t_ms:.0f}, {verdict}")
+          f"{loop.duration / t_ms:.0f}, {verdict}; median of the {repeat}: {loop.duration / median:.0f}")
     first = first_run_in_new_process(case)
     print(f"  the one simulation of a new `mechsim simulate {case.relative_to(ROOT)} --json` process (caches cold), "
           f"median of 3: wall time {first:.4f} s, real-time factor {loop.duration / first:.0f}")
@@ -226,7 +229,7 @@ def time_command(args: list[str], repeat: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=20, help="simulations timed per loop (best and median shown)")
     parser.add_argument("--skip-commands", action="store_true", help="skip the whole-command comparison")
     args = parser.parse_args()
     compare("SICOMAT 5M4S axis", ROOT / "cases" / "sicomat_5m4s_axis.yaml", args.repeat, 1000)

@@ -412,9 +412,10 @@ def _assemble(plant: Plant, controller, name, t, x_rec, w_rec, m_rec, r_rec, c_r
         add(f"v:{body}", f"{unit}/s", factor * v[:, dof], f"velocity of {body}")
         add(f"a:{body}", f"{unit}/s^2", factor * acc[:, dof], f"acceleration of {body}")
     linear = system.linear
-    for i, output in enumerate(linear.output_names):
-        values = q @ linear.output_position[i] + v @ linear.output_velocity[i] + acc @ linear.output_acceleration[i]
-        add(output, linear.output_units[i], values, "model output")
+    if linear.output_names:  # all outputs in three products, not three per output
+        outputs = q @ linear.output_position.T + v @ linear.output_velocity.T + acc @ linear.output_acceleration.T
+        for i, output in enumerate(linear.output_names):
+            add(output, linear.output_units[i], outputs[:, i], "model output")
     actuator = plant.actuator
     force_unit = None
     if actuator is not None:

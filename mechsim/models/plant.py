@@ -353,12 +353,12 @@ def _dense(matrix) -> np.ndarray:
 def element_force(element: Element, codes: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``phi`` of an element at states ``x`` (k, n) in modes ``codes`` (k,); stuck Coulomb gives 0
     (its force is the holding force, found with the projection in :func:`derivatives`)."""
+    p = element.params
+    codes = np.broadcast_to(codes, x.shape[:1])
+    if element.kind == COULOMB:  # depends on the mode only
+        return np.where(codes == 1, -p[0], np.where(codes == 2, p[0], 0.0))
     s = x @ element.pos
     r = x @ element.vel
-    p = element.params
-    codes = np.broadcast_to(codes, s.shape)
-    if element.kind == COULOMB:
-        return np.select([codes == 1, codes == 2], [-p[0], p[0]], 0.0)
     if element.kind == BACKLASH:
         return np.select([codes == 1, codes == 2], [-(p[0] * (s - p[2]) + p[1] * r), -(p[0] * (s + p[2]) + p[1] * r)], 0.0)
     if element.kind == END_STOP:
@@ -389,11 +389,11 @@ def derivatives(plant: Plant, x: np.ndarray, w: np.ndarray, modes: np.ndarray) -
         count = stuck.sum(axis=1)
         for position, j in enumerate(coulomb):
             single = stuck[:, position] & (count == 1)
-            if np.any(single):
+            if np.any(single):  # whole-array operations, lam = 0 elsewhere: no row gathering and scattering
                 e = plant.elements[j]
-                lam = (f[single] @ e.vel) / (e.vel @ e.inj)
-                f[single] -= lam[:, None] * e.inj[None, :]
-                forces[single, j] = -lam
+                lam = np.where(single, (f @ e.vel) / (e.vel @ e.inj), 0.0)
+                f -= lam[:, None] * e.inj[None, :]
+                forces[:, j] = np.where(single, -lam, forces[:, j])
         for row in np.nonzero(count > 1)[0]:
             idx = [j for position, j in enumerate(coulomb) if stuck[row, position]]
             g = np.column_stack([plant.elements[j].inj for j in idx])

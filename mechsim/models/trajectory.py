@@ -7,6 +7,8 @@ holds its samples; reading the file is the job of :mod:`mechsim.io`, not of this
 
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import dataclass
 
@@ -87,7 +89,12 @@ class PiecewiseJerk:
         """The move as polynomial pieces, one row ``(t0, p0, v0, a0, jerk)`` each, in increasing t0:
         from t0 on (to the next row's t0) the value is ``p0 + v0 tau + a0 tau^2 / 2 + jerk tau^3 / 6``,
         ``tau = t - t0``. The first row is the rest before the start (its tau is taken as 0), the
-        last the rest after the end. Samplers of long grids (the simulator) evaluate these."""
+        last the rest after the end. Samplers of long grids (the simulator) evaluate these.
+        Computed once per move (the move is immutable); do not modify the array."""
+        return self._pieces
+
+    @functools.cached_property
+    def _pieces(self) -> np.ndarray:
         rows, (t_end, p_end) = self._boundaries()
         if not rows:
             return np.array([(self.time - 1e300, self.start, 0.0, 0.0, 0.0)])
