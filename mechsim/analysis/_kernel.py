@@ -891,9 +891,9 @@ def _ticks(k_start, k_stop, resume, m, n, n_w, xw, xn, mode, cs, dbuf, ip, fp, r
 def working_arrays(n_pad: int, delay: int):
     """(xw, xn, cs, dbuf) of the loop, each starting on a 64-byte cache line of one block.
 
-    Where malloc happens to put these small, per-tick written arrays relative to each other
-    changed the 5M4S loop from 84 to 99 ns a tick (xw and xn sharing a cache line, or loads and
-    stores aliasing); placed like this it is the same in every run."""
+    Where malloc happened to put these small, per-tick written arrays relative to each other
+    changed the 5M4S loop from 84 to 99 ns a tick (xw and xn sharing a cache line, loads and
+    stores aliasing, or vectors split across lines); placed like this it is the same in every run."""
     span, cs_span = (n_pad + 7) // 8 * 8, (N_STATE + 7) // 8 * 8  # doubles, whole cache lines
     block = np.zeros(2 * span + cs_span + delay + 1 + 8)
     a = (-block.ctypes.data) % 64 // 8
