@@ -201,21 +201,55 @@ def compare(name: str, case: Path, repeat: int, target: float) -> None:
     verdict = "met" if loop.duration / t_ms >= target else "NOT met"
     print(f"  target: real-time factor >= {target:g} (whole wall time, best of {repeat} in this process): "
           f"{loop.duration / t_ms:.0f}, {verdict}; median of the {repeat}: {loop.duration / median:.0f}")
-    first = first_run_in_new_process(case)
+    first, first_loop = first_run_in_new_process(case)
+    # the kernel's records: [x, w], the controller internals and the element modes of every sample
+    per_sample = loop.plant.order + loop.plant.b.shape[1] + _kernel.N_INTERNAL + len(loop.plant.elements)
+    records = (loop.n + 1) * per_sample * 8
     print(f"  the one simulation of a new `mechsim simulate {case.relative_to(ROOT)} --json` process (caches cold), "
-          f"median of 3: wall time {first:.4f} s, real-time factor {loop.duration / first:.0f}")
+          f"median of 3: wall time {first:.4f} s (compiled loop {first_loop:.4f} s), real-time factor "
+          f"{loop.duration / first:.0f}; writing its {records / 1e6:.1f} MB of records into memory the process "
+          f"has not touched yet costs {first_touch_seconds(records) * 1e3:.2f} ms here (page faults), into warm "
+          f"memory {warm_write_seconds(records) * 1e3:.2f} ms")
 
 
-def first_run_in_new_process(case: Path) -> float:
-    """wall_time_s as a user sees it: the only simulation of a fresh command."""
+def first_run_in_new_process(case: Path) -> tuple[float, float]:
+    """(wall_time_s, integration_time_s) as a user sees them: the only simulation of a fresh command."""
     import json
 
-    walls = []
+    runs = []
     for _ in range(3):
         out = subprocess.run([sys.executable, "-m", "mechsim", "-q", "simulate", str(case), "--json"], cwd=ROOT,
                              check=True, capture_output=True, text=True).stdout
-        walls.append(json.loads(out)["wall_time_s"])
-    return float(np.median(walls))
+        data = json.loads(out)
+        runs.append((data["wall_time_s"], sum(run["integration_time_s"] for run in data["runs"])))
+    runs.sort()
+    return runs[1]
+
+
+def first_touch_seconds(nbytes: int) -> float:
+    """Writing nbytes into freshly mapped memory (every page faults in on first touch), median of 5."""
+    import mmap
+
+    times = []
+    for _ in range(5):
+        region = mmap.mmap(-1, nbytes)
+        values = np.frombuffer(region, dtype=np.float64)
+        start = time.perf_counter()
+        values[:] = 1.0
+        times.append(time.perf_counter() - start)
+        del values
+        region.close()
+    return float(np.median(times))
+
+
+def warm_write_seconds(nbytes: int) -> float:
+    values = np.zeros(nbytes // 8)
+    times = []
+    for _ in range(5):
+        start = time.perf_counter()
+        values[:] = 1.0
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
 
 
 def time_command(args: list[str], repeat: int) -> float:
