@@ -555,9 +555,9 @@ def run_loop(k_start, k_stop, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, ro
     transposed, zero rows and columns for the padding) propagates both and the guard rows of
     mode m read both; ``xw_rec`` records its first n + n_w entries. ``xn`` (as long as ``xw``)
     receives the state at the end of a sample before it is accepted. The caller places ``xw``,
-    ``xn``, ``cs`` and ``dbuf`` on cache lines of their own (:func:`working_arrays`). The ticks themselves run in
-    :func:`_ticks`, which contains no calls; it stops for the rare work (mode events, a contact
-    breaking away) done here.
+    ``xn``, ``cs`` and ``dbuf`` on cache lines of their own (:func:`working_arrays`). The ticks
+    themselves run in :func:`_ticks`, which contains no calls; it stops for the rare work (mode
+    events, a contact breaking away) done here.
     A run from tick 0 first sets ``mode`` to the modes consistent with the initial state.
     Returns (events, status, tick); status 0 ok, 1 chattering, 2 not finite (at ``tick``)."""
     n = a.shape[0]
@@ -604,8 +604,8 @@ def run_loop(k_start, k_stop, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, ro
 
 
 @_jit
-def _ticks(k_start, k_stop, resume, m, n, n_w, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist, cmd_off,
-           el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n, xw_rec, m_rec, c_rec):
+def _ticks(k_start, k_stop, resume, m, n, n_w, xw, xn, mode, cs, dbuf, ip, fp, rows_i, rows_v, rows_n, ref, dist,
+           cmd_off, el_kind, step_t, step_c, g_count, g_hold, g_sign, g_thr, g_c0, g_i, g_v, g_n, xw_rec, m_rec, c_rec):
     """Ticks k_start .. k_stop-1 while nothing happens: (why it stopped, at which tick).
 
     No calls in here, not even to helpers that are never reached: numba keeps every array of a
