@@ -181,17 +181,21 @@ _COHERENT: dict[str, Dimension] = {
 _PREFIXES = {"n": -9, "u": -6, "m": -3, "c": -2, "d": -1, "k": 3, "M": 6, "G": 9}
 
 
-def _symbol(token: str) -> tuple[int, Dimension] | None:
-    """(power of ten, dimension) of one symbol: coherent, the gram, or a prefixed one of these."""
+def _unprefixed(token: str) -> tuple[int, Dimension] | None:
+    """(power of ten, dimension) of a coherent symbol or the gram, else None."""
     if token in _COHERENT:
         return 0, _COHERENT[token]
-    if token == "g":
-        return -3, _COHERENT["kg"]
-    if len(token) > 1 and token[0] in _PREFIXES and token[1:] != "kg":  # no prefix on a prefixed kg
-        base = _symbol(token[1:]) if token[1:] in _COHERENT or token[1:] == "g" else None
+    return (-3, _COHERENT["kg"]) if token == "g" else None
+
+
+def _symbol(token: str) -> tuple[int, Dimension] | None:
+    """(power of ten, dimension) of one symbol: coherent, the gram, or a prefixed one of these."""
+    found = _unprefixed(token)
+    if found is None and len(token) > 1 and token[0] in _PREFIXES and token[1:] != "kg":  # no prefix on kg
+        base = _unprefixed(token[1:])
         if base is not None:
-            return _PREFIXES[token[0]] + base[0], base[1]
-    return None
+            found = _PREFIXES[token[0]] + base[0], base[1]
+    return found
 
 
 _SI_EXPRESSION = re.compile(r"^(1/)?[A-Za-z]+(\^-?\d+)?([*/][A-Za-z]+(\^-?\d+)?)*$")
