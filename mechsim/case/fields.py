@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import types
 import typing
@@ -155,13 +156,28 @@ def _describe(node: Node) -> str:
     return f"{type(value).__name__.replace('str', 'text')} {value!r}"
 
 
+@functools.cache
 def _hints(cls: type) -> dict[str, Any]:
+    # once per schema class: typing.get_type_hints evaluates every annotation string, which was
+    # 45 % of validating a 20,000-body case when it ran for each of its 40,000 mappings
     return typing.get_type_hints(cls)
 
 
-def schema_fields(cls: type) -> list[tuple[dataclasses.Field, Any]]:
+@functools.cache
+def schema_fields(cls: type) -> tuple[tuple[dataclasses.Field, Any], ...]:
     hints = _hints(cls)
-    return [(f, hints[f.name]) for f in dataclasses.fields(cls) if f.init]
+    return tuple((f, hints[f.name]) for f in dataclasses.fields(cls) if f.init)
+
+
+@functools.cache
+def _keys(cls: type) -> dict[str, tuple[dataclasses.Field, Any, dict]]:
+    """YAML key -> (field, type, metadata) of a schema class (the metadata as the dict parse_value reads)."""
+    return {yaml_key(f): (f, tp, dict(f.metadata)) for f, tp in schema_fields(cls)}
+
+
+@functools.cache
+def _required(cls: type) -> tuple[str, ...]:
+    return tuple(yaml_key(f) for f, _ in schema_fields(cls) if f.default is MISSING and f.default_factory is MISSING)
 
 
 def parse_value(tp: Any, node: Node, path: str, ctx: Context, meta: dict | None = None) -> Any:
@@ -170,24 +186,7 @@ def parse_value(tp: Any, node: Node, path: str, ctx: Context, meta: dict | None 
     ctx.lines.setdefault(path, node.line)
     if meta.get("free_form"):
         return to_python(node)
-    origin = get_origin(tp)
-    if origin in (Union, types.UnionType):
-        return _parse_union(tp, node, path, ctx, meta)
-    if origin is Literal:
-        allowed = get_args(tp)
-        if isinstance(node, Scalar) and node.value in allowed:
-            return node.value
-        got = node.value if isinstance(node, Scalar) else _describe(node)
-        close = difflib.get_close_matches(str(got), [str(a) for a in allowed], n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        ctx.error(path, f"{got!r} is not allowed; must be one of: {', '.join(map(str, allowed))}{hint}", node.line)
-        return INVALID
-    if origin is tuple:
-        return _parse_tuple(tp, node, path, ctx, meta)
-    if origin is dict:
-        return _parse_dict(tp, node, path, ctx, meta)
-    if dataclasses.is_dataclass(tp):
-        return parse_object(tp, node, path, ctx)
+    # the plain types first: they are most of the calls, and get_origin is a function call
     if tp is float:
         return _parse_number(node, path, ctx, meta)
     if tp is int:
@@ -212,6 +211,24 @@ def parse_value(tp: Any, node: Node, path: str, ctx: Context, meta: dict | None 
             return str(node.value)
         ctx.error(path, f"expected text, got {_describe(node)}", node.line)
         return INVALID
+    origin = get_origin(tp)
+    if origin in (Union, types.UnionType):
+        return _parse_union(tp, node, path, ctx, meta)
+    if origin is Literal:
+        allowed = get_args(tp)
+        if isinstance(node, Scalar) and node.value in allowed:
+            return node.value
+        got = node.value if isinstance(node, Scalar) else _describe(node)
+        close = difflib.get_close_matches(str(got), [str(a) for a in allowed], n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        ctx.error(path, f"{got!r} is not allowed; must be one of: {', '.join(map(str, allowed))}{hint}", node.line)
+        return INVALID
+    if origin is tuple:
+        return _parse_tuple(tp, node, path, ctx, meta)
+    if origin is dict:
+        return _parse_dict(tp, node, path, ctx, meta)
+    if dataclasses.is_dataclass(tp):
+        return parse_object(tp, node, path, ctx)
     if tp is Any:
         return to_python(node)
     raise TypeError(f"schema type {tp!r} not supported")
@@ -353,8 +370,7 @@ def parse_object(cls: type, node: Node, path: str, ctx: Context) -> Any:
     if not isinstance(node, Map):
         ctx.error(path, f"expected a mapping, got {_describe(node)}", node.line)
         return INVALID
-    fields = schema_fields(cls)
-    by_key = {yaml_key(f): (f, tp) for f, tp in fields}
+    by_key = _keys(cls)
     renamed: dict[str, str] = getattr(cls, "__renamed__", {})
     values: dict[str, Any] = {}
     ok = True
@@ -370,8 +386,8 @@ def parse_object(cls: type, node: Node, path: str, ctx: Context) -> Any:
                 hint = f"; did you mean {close[0]!r}?" if close else f"; allowed keys: {', '.join(by_key)}"
                 ctx.error(child_path, f"unknown key{hint}", line)
             continue
-        f, tp = by_key[key]
-        value = parse_value(tp, child, child_path, ctx, dict(f.metadata))
+        f, tp, meta = by_key[key]
+        value = parse_value(tp, child, child_path, ctx, meta)
         if value is INVALID:
             ok = False
         else:
@@ -382,9 +398,8 @@ def parse_object(cls: type, node: Node, path: str, ctx: Context) -> Any:
             what = "none" if not given else " and ".join(repr(g) for g in given)
             ctx.error(path, f"give exactly one of {', '.join(repr(g) for g in group)} (got {what})", node.line)
             ok = False
-    for f, _ in fields:
-        key = yaml_key(f)
-        if key not in node.entries and f.default is MISSING and f.default_factory is MISSING:
+    for key in _required(cls):
+        if key not in node.entries:
             ctx.error(path, f"missing required key {key!r}", node.line)
             ok = False
     if not ok:

@@ -16,7 +16,7 @@ from ..errors import CaseError, Problem
 from . import checks, registry  # noqa: F401 (registry: the built-in model kinds)
 from .fields import INVALID, Context, parse_object
 from .schema import CaseSpec
-from .yamlio import YamlError, parse_yaml
+from .yamlio import YamlError, parse_yaml, paused_gc
 
 
 @dataclass(frozen=True)
@@ -92,18 +92,19 @@ def load_case(path: str | Path) -> Case:
 
 def case_from_text(text: str, filename: str = "<case>", *, path: Path | None = None, digest: str | None = None) -> Case:
     """Validate case text (the loader without the file system; used by tests and tools)."""
-    try:
-        tree = parse_yaml(text, filename)
-    except YamlError as exc:
-        raise CaseError(exc.problems) from None
-    ctx = Context(filename)
-    ctx.lines[""] = tree.line
-    spec = parse_object(CaseSpec, tree, "", ctx)
-    if spec is not INVALID:
-        if spec.name is None:
-            stem = path.stem if path is not None else "case"
-            spec = dataclasses.replace(spec, name=stem)
-        checks.check_case(spec, ctx, base_dir=path.parent if path is not None else None)
+    with paused_gc():  # ~10^6 objects for a 20,000-body case, none garbage (see paused_gc)
+        try:
+            tree = parse_yaml(text, filename)
+        except YamlError as exc:
+            raise CaseError(exc.problems) from None
+        ctx = Context(filename)
+        ctx.lines[""] = tree.line
+        spec = parse_object(CaseSpec, tree, "", ctx)
+        if spec is not INVALID:
+            if spec.name is None:
+                stem = path.stem if path is not None else "case"
+                spec = dataclasses.replace(spec, name=stem)
+            checks.check_case(spec, ctx, base_dir=path.parent if path is not None else None)
     if ctx.problems:
         raise CaseError(sorted(ctx.problems, key=lambda p: (p.line, p.path)))
     if digest is None:

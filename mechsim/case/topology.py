@@ -211,7 +211,10 @@ def resolve_topology(spec: LumpedModelSpec, prefix: str = "model") -> tuple[Topo
 
     roots = [b for b in names if root_of[b] == b]
     dof_index = {root: i for i, root in enumerate(roots)}
-    members = tuple(tuple(b for b in names if root_of[b] == root) for root in roots)
+    grouped: dict[str, list[str]] = {root: [] for root in roots}
+    for b in names:  # one pass (a comprehension per root was quadratic: 20,000 bodies took 20 s)
+        grouped[root_of[b]].append(b)
+    members = tuple(tuple(grouped[root]) for root in roots)
     topology = Topology(
         body_names=tuple(names),
         body_kinds=kinds,
