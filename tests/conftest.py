@@ -1,16 +1,54 @@
-"""Shared test helpers. Tests never depend on the current directory or the network."""
+"""Shared test helpers. Tests never depend on the current directory or the network.
+
+Two tiers: ``pytest`` runs the default tier -- every test not marked ``slow`` -- and says how
+many slow ones it left out; ``MECHSIM_TESTS=all pytest`` (what ``.ci/run`` does) or an explicit
+``-m`` expression runs them too.
+
+One compiled-kernel cache for the whole run: ``NUMBA_CACHE_DIR`` is set (unless the caller set
+it) to one folder per checkout, before anything imports numba, so the in-process tests and
+every ``mechsim`` subprocess the tests start load the same compiled functions, and the next
+run on this machine starts warm.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import os
+import tempfile
 import textwrap
 from pathlib import Path
 
-import numpy as np
-import pytest
-from click.testing import CliRunner
-
 ROOT = Path(__file__).resolve().parent.parent
 CASES = ROOT / "cases"
+# BLAS single-threaded in the test process as in the mechsim CLI (mechsim/cli/__init__.py): the
+# matrices are small, and two OpenBLAS threads on a shared 2-core machine made a 400-DOF modal
+# test take 6-15 s instead of 1 s. Must happen before numpy is imported.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / f"mechsim-numba-{hashlib.sha1(str(ROOT).encode()).hexdigest()[:12]}"))
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from click.testing import CliRunner  # noqa: E402
+
+ALL_TIERS = os.environ.get("MECHSIM_TESTS", "").lower() == "all"
+
+
+def pytest_collection_modifyitems(config, items):
+    """Leave the ``slow`` tests out of the default tier (not when -m or MECHSIM_TESTS=all says otherwise)."""
+    if ALL_TIERS or config.getoption("markexpr"):
+        return
+    slow = [item for item in items if item.get_closest_marker("slow") is not None]
+    if slow:
+        config.hook.pytest_deselected(items=slow)
+        items[:] = [item for item in items if item.get_closest_marker("slow") is None]
+        config._mechsim_slow = len(slow)
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    count = getattr(config, "_mechsim_slow", 0)
+    if count:
+        terminalreporter.write_line(f"default tier: {count} slow test(s) left out; MECHSIM_TESTS=all runs them (.ci/run does)")
 
 
 @pytest.fixture
@@ -67,5 +105,23 @@ def bundled_result():
         if stem not in _BUNDLED:
             _BUNDLED[stem] = run_case(load_case(CASES / f"{stem}.yaml"))
         return _BUNDLED[stem]
+
+    return get
+
+
+_REPORTS: dict[str, tuple[dict, str]] = {}
+
+
+@pytest.fixture(scope="session")
+def bundled_report(bundled_result):
+    """(figures, report HTML) of a bundled case, once per test session."""
+    from mechsim.report.render import build_figures, render_html
+
+    def get(stem: str):
+        if stem not in _REPORTS:
+            result = bundled_result(stem)
+            figures = build_figures(result)
+            _REPORTS[stem] = (figures, render_html(result, figures))
+        return _REPORTS[stem]
 
     return get

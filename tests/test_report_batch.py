@@ -1,7 +1,8 @@
 """`mechsim run` with a measurement, the PDF/HTML reports, and `mechsim batch` for CI.
 
 Cases here are the bundled EMPS case cut to 3 s (the comparison takes the common time span),
-with its data files referenced by absolute path, so each run takes a few seconds.
+with its data files referenced by absolute path, so each run takes a few seconds. The tests
+that start mechsim processes or write PDFs are in the slow tier (MECHSIM_TESTS=all, .ci/run).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ def test_failed_acceptance_is_exit_1_with_the_metric_and_its_limit(cli, tmp_path
     assert summary["comparison"]["position"]["passed"] is True
 
 
+@pytest.mark.slow
 def test_passing_run_is_exit_0_and_writes_html_and_pdf(cli, tmp_path):
     case = tmp_path / "emps_short.yaml"
     case.write_text(short_emps())
@@ -58,7 +60,8 @@ def test_passing_run_is_exit_0_and_writes_html_and_pdf(cli, tmp_path):
     out = tmp_path / "out"
     assert {p.name for p in out.iterdir()} >= {"summary.json", "report.html", "report.pdf", "comparison.csv", "comparison_metrics.csv"}
     html = (out / "report.html").read_text()
-    assert "Simulation against measurement" in html and html.count("<svg") == 6  # time histories, 4 overlays, 1 tube
+    # time histories (5 panels: two figures of at most 4), 4 overlays, 1 tube
+    assert "Simulation against measurement" in html and html.count("<svg") == 7
     assert "&#34;" not in html.split("</style>")[0]  # CSS is inlined verbatim, not HTML-escaped
     import pypdf
 
@@ -93,6 +96,7 @@ def test_measurement_problems_are_reported_together(cli, tmp_path):
     assert "acceptance.torque: 'torque' is not compared" in result.stderr
 
 
+@pytest.mark.slow
 def test_reports_are_byte_identical_with_source_date_epoch(tmp_path):
     """Two processes, same case: the same HTML and PDF bytes. (The radar scanner: modal analysis
     and a simulation with their figures and tables; the measurement report's PDF is checked above.)"""
@@ -115,6 +119,7 @@ def test_reports_are_byte_identical_with_source_date_epoch(tmp_path):
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not CHROMIUM and not os.environ.get("MECHSIM_REQUIRE_CHROMIUM"),
                     reason="Debian's chromium is not installed (CI installs it and sets MECHSIM_REQUIRE_CHROMIUM=1)")
 def test_html_report_renders_in_headless_chromium(tmp_path):
@@ -170,6 +175,7 @@ def batch(*cases, tmp_path, timeout="20"):
     return result, junit
 
 
+@pytest.mark.slow
 def test_batch_exit_code_is_the_most_severe_never_a_count(batch_cases, tmp_path):
     result, _ = batch(batch_cases["pass"], tmp_path=tmp_path / "a")
     assert result.returncode == 0, result.stderr
@@ -179,9 +185,12 @@ def test_batch_exit_code_is_the_most_severe_never_a_count(batch_cases, tmp_path)
     assert result.returncode == 2
 
 
+@pytest.mark.slow
 def test_batch_survives_a_hanging_case_and_reports_everything(batch_cases, tmp_path):
-    result, junit = batch(batch_cases["pass"], batch_cases["fail"], batch_cases["bad"], batch_cases["hang"], tmp_path=tmp_path,
-                          timeout="15")
+    # the hanging case first: it holds one of the two jobs until the timeout while the other
+    # job runs the three others, so the batch takes the timeout, not the timeout plus the rest
+    result, junit = batch(batch_cases["hang"], batch_cases["pass"], batch_cases["fail"], batch_cases["bad"], tmp_path=tmp_path,
+                          timeout="10")
     assert result.returncode == 3
     assert "[4/4]" in result.stderr  # progress on stderr
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
@@ -189,7 +198,7 @@ def test_batch_survives_a_hanging_case_and_reports_everything(batch_cases, tmp_p
     assert status == {"emps_pass": "passed", "emps_fail": "failed", "broken": "bad input", "endless": "crashed"}
     assert summary["exit_code"] == 3 and summary["counts"] == {"passed": 1, "failed": 1, "bad input": 1, "crashed": 1}
     endless = next(c for c in summary["cases"] if c["status"] == "crashed")
-    assert "timed out after 15 s" in endless["message"]
+    assert "timed out after 10 s" in endless["message"]
     # the passing case's report is there and linked from the index
     index = (tmp_path / "out" / "index.html").read_text()
     assert 'href="emps_pass/report.html"' in index and (tmp_path / "out" / "emps_pass" / "report.html").is_file()

@@ -33,6 +33,16 @@ class Signal:
     values: np.ndarray
     description: str = ""
 
+    @property
+    def rms(self) -> float:
+        """Root mean square of the recorded samples [unit]."""
+        return float(np.sqrt(np.mean(np.square(self.values)))) if self.values.size else math.nan
+
+    @property
+    def peak(self) -> float:
+        """Largest magnitude of the recorded samples [unit]."""
+        return float(np.max(np.abs(self.values))) if self.values.size else math.nan
+
 
 @dataclass(frozen=True, eq=False)
 class SimulationResult:

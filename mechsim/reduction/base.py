@@ -723,6 +723,16 @@ class ReductionResult:
     original: object = None  # the full model as given (SecondOrderModel or StateSpaceModel)
     reduced_second_order: SecondOrderModel | None = None  # modal truncation: the reduced model in M, D, K form
 
+    def natural_frequencies_hz(self, model: str = "reduced") -> np.ndarray:
+        """Natural frequencies ``|s| / (2 pi)`` of the poles of the ``"full"`` or ``"reduced"``
+        model [Hz], ascending, one per complex pair, poles at zero left out (the report's
+        frequency ranges run from the first full-model mode to the last kept one)."""
+        poles = (self.full if model == "full" else self.reduced).poles()
+        poles = poles[np.isfinite(poles) & (poles.imag >= 0)]
+        magnitude = np.abs(poles)
+        scale = float(magnitude.max()) if magnitude.size else 0.0
+        return np.sort(magnitude[magnitude > 1e-9 * scale]) / (2 * np.pi)
+
     def to_dict(self) -> dict:
         return {
             "method": self.method,
@@ -773,6 +783,15 @@ class ReductionSet:
     """All reductions a case declares, in order."""
 
     results: tuple[ReductionResult, ...]
+
+    def trade_offs(self) -> tuple[ReductionResult, ...]:
+        """The reductions that no other beats on both counts -- fewer states and a smaller
+        relative H-infinity error -- lowest order first (the Pareto front; unmeasured errors left out)."""
+        measured = [r for r in self.results if math.isfinite(r.hinf_error_relative)]
+        front = [r for r in measured if not any(
+            (o.order <= r.order and o.hinf_error_relative <= r.hinf_error_relative)
+            and (o.order < r.order or o.hinf_error_relative < r.hinf_error_relative) for o in measured)]
+        return tuple(sorted(front, key=lambda r: (r.order, r.hinf_error_relative)))
 
     def to_dict(self) -> dict:
         return {"reductions": [r.to_dict() for r in self.results]}

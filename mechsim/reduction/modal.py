@@ -211,8 +211,10 @@ def modal_truncation_state_space(model: StateSpaceModel, *, order: int | None = 
     reduced = StateSpaceModel(a_r, b_r, c_r, d_r, tuple(f"mode{i + 1}" for i in range(a_r.shape[0])),
                               full.input_names, full.output_names)
     errors, kept_marginal = measure(model, reduced)
-    kept_modes = tuple({"pole": [float(v.real), float(v.imag)], "frequency_hz": float(abs(v) / (2 * math.pi))}
-                       for v in values[keep] if v.imag >= 0)
+    # numbered in ascending natural frequency (kept is sorted by |s|), as the undamped modes are
+    kept_modes = tuple({"mode": number, "pole": [float(v.real), float(v.imag)], "frequency_hz": float(abs(v) / (2 * math.pi)),
+                        "damping_ratio": float(-v.real / abs(v)) if v != 0 else None, "rigid_body": bool(v == 0)}
+                       for number, v in enumerate(values[kept], start=1))
     return ReductionResult(
         method="modal", full=full, reduced=reduced, full_order=full.order, order=reduced.order,
         hinf_error=errors["hinf_error"], hinf_error_relative=errors["hinf_error_relative"],

@@ -1,14 +1,30 @@
 """Figures for reports: each function takes result objects and returns a matplotlib Figure.
 
-Only the Agg backend is used (no screen needed). Figures are sized for an A4 page, carry axis
-labels with units and legends, and use one colour per signal role across the report.
+The figures are built on :class:`matplotlib.figure.Figure` directly (no pyplot, no GUI
+backend) with a fixed layout in inches: every figure is at most :data:`WIDTH` wide and
+:data:`MAX_HEIGHT` tall, so it fits the printed page's content area as drawn; stacked
+quantities that would be taller are split into several figures by the caller. A fixed layout
+is what makes the figures cheap: constrained layout measured every tick label and text of the
+figure again and again (60 % of ``mechsim run`` of the 5M4S axis went into drawing 8 figures).
+
+Legends sit in a band above the axes, never on the data, and every margin label (PM, GM,
+overshoot) is in a legend entry, so labels of overlaid curves cannot print on top of each other.
+
+Plot ranges come from the content: Bode diagrams span a decade below the lowest feature (first
+mode, crossover) to a decade above the highest (bandwidth, phase crossover, last kept mode),
+magnitudes are shown down to :data:`DB_FLOOR` below the peak, closed-loop steps over a few
+settling times. Dense traces are reduced to the first, last, smallest and largest sample of each
+pixel column (:func:`envelope`), which draws the same picture at :data:`PIXELS_PER_INCH`.
 """
 
 from __future__ import annotations
 
 import io
+import math
 
 import numpy as np
+
+from . import formats
 
 COLOURS = {
     "full": "#1f4e79",
@@ -19,107 +35,204 @@ COLOURS = {
     "limit": "#b00020",
 }
 MODE_COLOURS = ["#1f4e79", "#c55a11", "#2e7d32", "#6a1b9a", "#00838f", "#ad1457", "#5d4037", "#37474f"]
+RUN_STYLES = ["-", "--", ":", "-."]
+
+WIDTH = 6.8  # in; the A4 content area is 180 mm = 7.09 in wide
+MAX_HEIGHT = 8.6  # in; the content area is 261 mm = 10.3 in tall, less the caption and a heading
+LEFT, RIGHT, BOTTOM = 0.85, 0.2, 0.5  # in: room for tick labels and the axis label
+TITLE = 0.3  # in above an axes with a title
+GAP = 0.25  # in between axes that share the time/frequency axis (no tick labels between them)
+LEGEND_ROW = 0.19  # in per row of a legend band
+PIXELS_PER_INCH = 200  # resolution an envelope is exact at (twice a screen's, above a laser print's line width)
+DB_FLOOR = 100.0  # dB below the peak shown in magnitude plots
+SETTLING_SPAN = 4.0  # closed-loop steps are shown over this many settling times
+_ready = False
 
 
-def _pyplot():
+def _setup() -> None:
+    global _ready
+    if _ready:
+        return
     import matplotlib
 
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update({
+    matplotlib.rcParams.update({
         "svg.hashsalt": "mechsim",  # stable element ids: identical runs give identical SVG
         "svg.fonttype": "none",  # text stays text: 5x faster to write and smaller files
-        "font.size": 9,
+        "font.size": 8.5,
+        "axes.titlesize": 8.5,
+        "legend.fontsize": 7.5,
         "axes.grid": True,
         "grid.alpha": 0.3,
         "figure.dpi": 100,
+        "path.simplify": True,
     })
-    return plt
+    _ready = True
+
+
+class Layout:
+    """A figure of axes stacked in rows (and columns) with fixed margins in inches.
+
+    ``rows``: the height of each row's axes [in]; ``titled``: rows whose axes have a title above
+    them; ``legend_rows``: rows of the legend band at the top of the figure.
+    """
+
+    def __init__(self, rows: list[float], *, titled: tuple[int, ...] = (), legend_rows: int = 0, columns: int = 1,
+                 width: float = WIDTH, right: float = RIGHT, shared: bool = True, wspace: float = 0.9,
+                 tight: tuple[int, ...] | None = None):
+        from matplotlib.figure import Figure
+
+        _setup()
+        # a tight row shares the x axis with the row above (no tick labels between them)
+        tight = tuple(range(1, len(rows))) if tight is None and shared else (tight or ())
+        gaps = [(GAP if i in tight else 0.55) + (TITLE if i in titled else 0.0) for i in range(1, len(rows))]
+        top = (TITLE if 0 in titled else 0.1) + legend_rows * LEGEND_ROW + (0.08 if legend_rows else 0.0)
+        height = top + sum(rows) + sum(gaps) + BOTTOM
+        if height > MAX_HEIGHT + 1e-9:
+            raise ValueError(f"figure of {height:.1f} in is taller than a page's {MAX_HEIGHT} in: split it")
+        self.figure = Figure(figsize=(width, height))
+        self.width, self.height, self.top = width, height, top
+        self.axes = []
+        y = height - top
+        left = LEFT
+        column_width = (width - LEFT - right - (columns - 1) * wspace) / columns
+        for i, h in enumerate(rows):
+            if i:
+                y -= gaps[i - 1]
+            row = []
+            for c in range(columns):
+                x0 = left + c * (column_width + wspace)
+                row.append(self.figure.add_axes((x0 / width, (y - h) / height, column_width / width, h / height)))
+            self.axes.append(row if columns > 1 else row[0])
+            y -= h
+        self.axes_width = column_width
+
+    def legend(self, handles, labels, columns: int = 2) -> None:
+        """The legend band above the axes (one row per ``columns`` entries)."""
+        if not handles:
+            return
+        self.figure.legend(handles, labels, loc="upper left", ncols=columns, frameon=False,
+                           bbox_to_anchor=(LEFT / self.width, 1 - 0.04 / self.height), borderaxespad=0.0,
+                           handlelength=2.2, columnspacing=1.2)
+
+
+def legend_rows(count: int, columns: int = 2) -> int:
+    return -(-count // columns) if count else 0
 
 
 def to_svg(figure) -> str:
     """Serialise a figure to an SVG string without a creation date (reproducible reports)."""
     buffer = io.StringIO()
-    figure.savefig(buffer, format="svg", metadata={"Date": None, "Creator": "mechsim"})  # figures lay themselves out (constrained layout)
-    _pyplot().close(figure)
+    figure.savefig(buffer, format="svg", metadata={"Date": None, "Creator": "mechsim"})
     text = buffer.getvalue()
     start = text.find("<svg")
     return text[start:] if start >= 0 else text
 
 
+def envelope(x: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) reduced to the first, last, smallest and largest sample of each of ``columns``
+    equal columns of the x range, in their order (M4 aggregation: Jugel, Jerzak, Hackenbroich,
+    Markl, "M4: a visualization-oriented time series data aggregation", PVLDB 7(10), 2014).
+
+    A line drawn through these points covers exactly the pixels the full line covers when the
+    axis is ``columns`` pixels wide, every peak included. ``x`` must be increasing; traces with
+    NaN or too few samples to gain are returned as they are.
+    """
+    n = y.size
+    if n <= 4 * columns or n < 2 or not np.all(np.isfinite(y)):
+        return x, y
+    span = float(x[-1] - x[0])
+    if not span > 0:
+        return x, y
+    column = np.minimum(((x - x[0]) * (columns / span)).astype(np.int64), columns - 1)
+    starts = np.flatnonzero(np.r_[True, column[1:] != column[:-1]])
+    ends = np.r_[starts[1:], n] - 1
+    index = np.arange(n)
+    segment = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, n]))
+    low = np.minimum.reduceat(np.where(y == np.minimum.reduceat(y, starts)[segment], index, n), starts)
+    high = np.minimum.reduceat(np.where(y == np.maximum.reduceat(y, starts)[segment], index, n), starts)
+    keep = np.unique(np.concatenate((starts, ends, low, high)))
+    return x[keep], y[keep]
+
+
+def _columns(layout: Layout) -> int:
+    return max(100, int(layout.axes_width * PIXELS_PER_INCH))
+
+
+def _handles(axes) -> tuple[list, list]:
+    handles, labels, seen = [], [], set()
+    for axis in axes:
+        for handle, label in zip(*axis.get_legend_handles_labels()):
+            if label not in seen:
+                seen.add(label)
+                handles.append(handle)
+                labels.append(label)
+    return handles, labels
+
+
+# ------------------------------------------------------------------------------------ modal
+MAX_LABELLED_DOFS = 16
+
+
 def mode_shapes(modal, max_modes: int = 6):
     """Mode shapes (normalised to a peak of 1) over the degrees of freedom, one line per mode."""
-    plt = _pyplot()
     flexible = [m for m in modal.modes if not m.rigid_body][:max_modes]
     rigid = [m for m in modal.modes if m.rigid_body][:2]
     shown = rigid + flexible
-    figure, axis = plt.subplots(figsize=(7.0, 3.4), layout="constrained")
+    layout = Layout([2.6], legend_rows=legend_rows(len(shown), 3), titled=(0,))
+    axis = layout.axes[0]
     x = np.arange(len(modal.dof_names))
+    dense = len(x) > MAX_LABELLED_DOFS
     for colour, mode in zip(MODE_COLOURS * 2, shown):
         peak = np.max(np.abs(mode.shape)) or 1.0
-        label = f"mode {mode.number}: " + ("rigid body" if mode.rigid_body else f"{mode.frequency_hz:.4g} Hz")
-        axis.plot(x, mode.shape / peak, marker="o", color=colour, label=label, linestyle="--" if mode.rigid_body else "-")
+        label = f"mode {mode.number}: " + ("rigid body" if mode.rigid_body else f"{formats.hz(mode.frequency_hz)} Hz")
+        axis.plot(x, mode.shape / peak, marker=None if dense else "o", markersize=4, color=colour, label=label,
+                  linestyle="--" if mode.rigid_body else "-", linewidth=1.1)
     axis.axhline(0.0, color="black", linewidth=0.6)
-    axis.set_xticks(x, [f"{n}\n[{u}]" for n, u in zip(modal.dof_names, modal.dof_units)], fontsize=8)
-    axis.set_xlabel("degree of freedom [unit of its coordinate]")
+    if dense:
+        axis.set_xlabel(f"degree of freedom (index of {len(x)})")
+    else:
+        axis.set_xticks(x, [f"{n} [{u}]" for n, u in zip(modal.dof_names, modal.dof_units)], fontsize=7.5)
+        axis.set_xlabel("degree of freedom [unit of its coordinate]")
     axis.set_ylabel("normalised amplitude [-]")
     axis.set_ylim(-1.15, 1.15)
-    axis.set_title("Undamped mode shapes (each scaled to a peak of 1)")
-    axis.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    return figure
+    axis.set_title("Undamped mode shapes, each scaled to a peak of 1" if not modal.damped_method or modal.rigid_body_modes
+                   else "Mode shapes, each scaled to a peak of 1")
+    layout.legend(*_handles([axis]), columns=3)
+    return layout.figure
 
 
-RUN_STYLES = ["-", "--", ":", "-."]
-
-#: Longest line drawn as is; longer ones are thinned to the min and max of each of
-#: MAX_POINTS/2 buckets, which looks the same at print resolution (a 7-inch axis is ~2000 dots
-#: at 300 dpi) and keeps every peak, but makes the SVG and the PDF ten times smaller.
-MAX_POINTS = 1500
-
-
-def envelope(x: np.ndarray, y: np.ndarray, max_points: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(x, y) thinned to the minimum and maximum of each bucket of samples, in time order."""
-    max_points = max_points or MAX_POINTS
-    n = y.size
-    if n <= max_points:
-        return x, y
-    size = -(-n // (max_points // 2))  # samples per bucket, rounded up
-    buckets = -(-n // size)
-    padded = np.full(buckets * size, np.nan)
-    padded[:n] = y
-    blocks = padded.reshape(buckets, size)
-    offsets = np.arange(buckets) * size
-    with np.errstate(invalid="ignore"):
-        low_at = offsets + np.nanargmin(blocks, axis=1)
-        high_at = offsets + np.nanargmax(blocks, axis=1)
-    index = np.column_stack((np.minimum(low_at, high_at), np.maximum(low_at, high_at))).ravel()
-    return x[index], y[index]
-
-
-def _panel(axis, runs, names, ylabel):
-    plotted = False
+# ------------------------------------------------------------------------------- simulation
+def _panel(axis, runs, names, ylabel, columns):
     for style, run in zip(RUN_STYLES * 4, runs):
         for colour, name in zip(MODE_COLOURS * 2, names):
             if name in run.signals:
                 label = name if len(runs) == 1 else f"{name} ({run.name})"
-                axis.plot(*envelope(run.time, run.signals[name].values), style, color=colour, linewidth=1.1, label=label)
-                plotted = True
+                axis.plot(*envelope(run.time, run.signals[name].values, columns), style, color=colour, linewidth=1.0, label=label)
     axis.set_ylabel(ylabel)
-    if plotted:
-        axis.legend(fontsize=7, loc="best")
-    return plotted
 
 
-def time_histories(runs, panels):
-    """Stacked time histories sharing the time axis; ``panels`` = [(signal names, y label), ...]."""
-    plt = _pyplot()
+PANELS_PER_FIGURE = 4
+
+
+def time_histories(runs, panels) -> list:
+    """Stacked time histories sharing the time axis, at most PANELS_PER_FIGURE panels a figure;
+    ``panels`` = [(signal names, y label), ...]."""
     panels = [(names, label) for names, label in panels if any(n in r.signals for r in runs for n in names)]
-    figure, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False, layout="constrained")
-    for axis, (names, label) in zip(axes[:, 0], panels):
-        _panel(axis, runs, names, label)
-    axes[-1, 0].set_xlabel("time [s]")
-    return figure
+    out = []
+    for start in range(0, len(panels), PANELS_PER_FIGURE):
+        chunk = panels[start:start + PANELS_PER_FIGURE]
+        entries = sum(1 for names, _ in chunk for n in names for r in runs if n in r.signals)
+        layout = Layout([1.55] * len(chunk), legend_rows=legend_rows(entries, 3))
+        axes = layout.axes
+        for axis, (names, label) in zip(axes, chunk):
+            _panel(axis, runs, names, label, _columns(layout))
+            if axis is not axes[-1]:
+                axis.sharex(axes[-1])
+                axis.tick_params(labelbottom=False)
+        axes[-1].set_xlabel("time [s]")
+        layout.legend(*_handles(axes), columns=3)
+        out.append(layout.figure)
+    return out
 
 
 def simulation_panels(run) -> list[tuple[list[str], str]]:
@@ -137,7 +250,7 @@ def simulation_panels(run) -> list[tuple[list[str], str]]:
     if command:
         panels.append((command[:1], f"{command[0].replace('_', ' ')} [{unit(command[0])}]"))
     if "motor_current" in run.signals:
-        panels.append((["motor_current"], "motor current [A]"))
+        panels.append((["motor_current"], f"motor current [{unit('motor_current')}]"))
     bodies = [n for n in run.signals if n.startswith("x:")]
     by_unit: dict[str, list[str]] = {}
     for name in bodies:
@@ -152,21 +265,23 @@ def simulation_panels(run) -> list[tuple[list[str], str]]:
 
 
 def torque_speed_curves(curves):
-    plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(6.5, 3.6), layout="constrained")
+    entries = len(curves.voltages) * len(curves.speed_by_model)
+    layout = Layout([3.0], legend_rows=legend_rows(entries, 3), titled=(0,))
+    axis = layout.axes[0]
     styles = {model: style for model, style in zip(curves.speed_by_model, RUN_STYLES)}
     for colour, (index, voltage) in zip(MODE_COLOURS, enumerate(curves.voltages)):
         for model, speeds in curves.speed_by_model.items():
             axis.plot(curves.torque, speeds[index] * 60 / (2 * np.pi), styles[model], color=colour,
-                      label=f"{voltage:g} V, {model.replace('_', ' ')}")
+                      label=f"{formats.num(voltage)} V, {model.replace('_', ' ')}")
     axis.set_xlabel("torque [N*m]")
     axis.set_ylabel("speed [rpm]")
     axis.set_ylim(bottom=0)
     axis.set_title("Static torque-speed characteristic")
-    axis.legend(fontsize=7)
-    return figure
+    layout.legend(*_handles([axis]), columns=3)
+    return layout.figure
 
 
+# -------------------------------------------------------------------------------- reduction
 def _pair_label(full, i: int, j: int) -> str:
     out_unit = full.output_units[i] if full.output_units else ""
     in_unit = full.input_units[j] if full.input_units else ""
@@ -174,15 +289,16 @@ def _pair_label(full, i: int, j: int) -> str:
     return f"{full.output_names[i]} / {full.input_names[j]}{unit}"
 
 
-def _pairs(full, limit: int = 4):
-    pairs = [(i, j) for i in range(len(full.output_names)) for j in range(len(full.input_names))]
-    return pairs[:limit], len(pairs)
+def pairs(full, limit: int = 4) -> tuple[list[tuple[int, int]], int]:
+    """The input-output pairs the report draws (the first ``limit``) and how many there are."""
+    every = [(i, j) for i in range(len(full.output_names)) for j in range(len(full.input_names))]
+    return every[:limit], len(every)
 
 
 def hankel_values(result):
-    plt = _pyplot()
     hsv = result.hankel_singular_values
-    figure, axis = plt.subplots(figsize=(6.5, 3.0), layout="constrained")
+    layout = Layout([2.4], legend_rows=1, titled=(0,))
+    axis = layout.axes[0]
     index = np.arange(1, len(hsv) + 1)
     floor = max(hsv.max() * 1e-17, 1e-300)
     values = np.maximum(hsv, floor)
@@ -193,105 +309,181 @@ def hankel_values(result):
     axis.set_yscale("log")
     axis.set_xlabel("index (stable part)")
     axis.set_ylabel("Hankel singular value [-]")
-    axis.set_title(f"Hankel singular values: bound 2*sum(tail) = {result.error_bound:.3g}, "
-                   f"measured H-inf error {result.hinf_error:.3g}", fontsize=8)
-    axis.legend(fontsize=7)
-    return figure
+    axis.set_title(f"Hankel singular values: bound 2·Σ tail = {formats.num(result.error_bound, 4)}, "
+                   f"measured H∞ error {formats.num(result.hinf_error, 4)}")
+    layout.legend(*_handles([axis]), columns=3)
+    return layout.figure
 
 
-def bode_comparison(result):
-    plt = _pyplot()
-    data = result.responses
-    pairs, total = _pairs(result.full)
-    figure, axes = plt.subplots(2 * len(pairs), 1, figsize=(7.0, 2.2 * 2 * len(pairs)), sharex=True, squeeze=False, layout="constrained")
-    hz = data["omega"] / (2 * np.pi)
-    for k, (i, j) in enumerate(pairs):
-        mag, phase = axes[2 * k, 0], axes[2 * k + 1, 0]
-        for key, colour, style in (("full", COLOURS["full"], "-"), ("reduced", COLOURS["reduced"], "--")):
-            g = data[key][:, i, j]
-            mag.semilogx(hz, 20 * np.log10(np.maximum(np.abs(g), 1e-300)), style, color=colour, label=f"{key} (order {result.full_order if key == 'full' else result.order})")
-            phase.semilogx(hz, np.degrees(np.unwrap(np.angle(g))), style, color=colour)
-        mag.set_ylabel("magnitude [dB]")
-        phase.set_ylabel("phase [deg]")
-        mag.set_title(_pair_label(result.full, i, j), fontsize=8)
-        mag.legend(fontsize=7)
-    axes[-1, 0].set_xlabel("frequency [Hz]")
+def _log_band(features_hz, available: tuple[float, float]) -> tuple[float, float]:
+    """A decade below the lowest to a decade above the highest feature, inside ``available``."""
+    values = [f for f in features_hz if f is not None and math.isfinite(f) and f > 0]
+    lo, hi = available
+    if not values:
+        return lo, hi
+    return max(lo, min(values) / 10), min(hi, max(values) * 10)
+
+
+def _magnitude_db(values: np.ndarray) -> np.ndarray:
+    return 20 * np.log10(np.maximum(np.abs(values), 1e-300))
+
+
+def _floor_axis(axis, curves_db, inside) -> None:
+    """Magnitude limits: from DB_FLOOR below the peak to a little above it (inside the band)."""
+    peak = max(float(np.max(c[inside])) for c in curves_db)
+    low = max(min(float(np.min(c[inside])) for c in curves_db), peak - DB_FLOOR)
+    axis.set_ylim(low - 0.05 * (peak - low) - 1, peak + 0.08 * (peak - low) + 1)
+
+
+def _bode_axes(mag, phase, band: tuple[float, float], magnitude_label: str, title: str) -> None:
+    """The shared frequency axis of a magnitude-over-phase pair: limits, labels, decade ticks."""
     from matplotlib.ticker import LogLocator, NullLocator
 
-    for axis in axes[:, 0]:
-        # minor ticks over ten decades on eight shared axes made this figure take seconds to draw
-        axis.xaxis.set_major_locator(LogLocator(numticks=12))
+    mag.set_xlim(*band)
+    phase.sharex(mag)
+    mag.tick_params(labelbottom=False)
+    mag.set_ylabel(magnitude_label)
+    phase.set_ylabel("phase [deg]")
+    phase.set_xlabel("frequency [Hz]")
+    mag.set_title(title)
+    for axis in (mag, phase):
+        axis.xaxis.set_major_locator(LogLocator(numticks=10))
         axis.xaxis.set_minor_locator(NullLocator())
-    if total > len(pairs):
-        figure.suptitle(f"first {len(pairs)} of {total} input-output pairs", fontsize=8)
-    return figure
 
 
-def step_comparison(result):
-    plt = _pyplot()
+def _grid(count: int) -> tuple[int, int]:
+    """(rows, columns) of a grid of ``count`` panels: one column for one panel, else two."""
+    columns = 1 if count == 1 else 2
+    return -(-count // columns), columns
+
+
+def bode_comparison(result, chosen: list[tuple[int, int]]):
+    """Magnitude over phase of each input-output pair (a grid of up to four), full (solid) and
+    reduced (dashed), from a decade below the first full-model mode to a decade above the last
+    kept mode (or the largest error), magnitudes down to DB_FLOOR below the peak."""
     data = result.responses
-    pairs, total = _pairs(result.full)
-    figure, axes = plt.subplots(len(pairs), 1, figsize=(7.0, 2.0 * len(pairs) + 0.4), sharex=True, squeeze=False, layout="constrained")
-    for axis, (i, j) in zip(axes[:, 0], pairs):
-        axis.plot(data["time"], data["step_full"][:, i, j], "-", color=COLOURS["full"], label=f"full (order {result.full_order})")
-        axis.plot(data["time"], data["step_reduced"][:, i, j], "--", color=COLOURS["reduced"], label=f"reduced (order {result.order})")
+    hz = data["omega"] / (2 * np.pi)
+    full_modes, reduced_modes = result.natural_frequencies_hz("full"), result.natural_frequencies_hz("reduced")
+    features = [full_modes[0] if full_modes.size else None, reduced_modes[-1] if reduced_modes.size else None,
+                result.hinf_error_frequency_hz]
+    lo, hi = _log_band(features, (float(hz[0]), float(hz[-1])))
+    inside = (hz >= lo) & (hz <= hi)
+    grid_rows, columns = _grid(len(chosen))
+    heights = [1.55 if columns > 1 else 2.1, 1.0 if columns > 1 else 1.5] * grid_rows
+    layout = Layout(heights, columns=columns, legend_rows=1, titled=tuple(range(0, len(heights), 2)),
+                    shared=False, tight=tuple(range(1, len(heights), 2)), wspace=0.85)
+    rows = [row if columns > 1 else [row] for row in layout.axes]
+    used = []
+    for k in range(grid_rows * columns):
+        mag, phase = rows[2 * (k // columns)][k % columns], rows[2 * (k // columns) + 1][k % columns]
+        if k >= len(chosen):
+            mag.remove()
+            phase.remove()
+            continue
+        i, j = chosen[k]
+        curves = []
+        for key, colour, style, order in (("full", COLOURS["full"], "-", result.full_order), ("reduced", COLOURS["reduced"], "--", result.order)):
+            g = data[key][:, i, j]
+            curves.append(_magnitude_db(g))
+            mag.semilogx(hz[inside], curves[-1][inside], style, color=colour, linewidth=1.0, label=f"{key} (order {order})")
+            phase.semilogx(hz[inside], np.degrees(np.unwrap(np.angle(g)))[inside], style, color=colour, linewidth=1.0)
+        if lo <= result.hinf_error_frequency_hz <= hi:
+            for axis in (mag, phase):
+                axis.axvline(result.hinf_error_frequency_hz, color=COLOURS["limit"], linewidth=0.7, linestyle=":",
+                             label="largest error" if axis is mag else None)
+        _floor_axis(mag, curves, inside)
+        _bode_axes(mag, phase, (lo, hi), "magnitude [dB]", _pair_label(result.full, i, j))
+        used.append(mag)
+    layout.legend(*_handles(used), columns=3)
+    return layout.figure
+
+
+def step_comparison(result, chosen: list[tuple[int, int]]):
+    """Unit-step responses of each input-output pair (a grid of up to four), full and reduced."""
+    data = result.responses
+    grid_rows, columns = _grid(len(chosen))
+    layout = Layout([1.5] * grid_rows, columns=columns, legend_rows=1, titled=tuple(range(grid_rows)), shared=False, wspace=0.85)
+    cells = [axis for row in layout.axes for axis in (row if columns > 1 else [row])]
+    for k, axis in enumerate(cells):
+        if k >= len(chosen):
+            axis.remove()
+            continue
+        i, j = chosen[k]
+        axis.plot(data["time"], data["step_full"][:, i, j], "-", color=COLOURS["full"], linewidth=1.0,
+                  label=f"full (order {result.full_order})")
+        axis.plot(data["time"], data["step_reduced"][:, i, j], "--", color=COLOURS["reduced"], linewidth=1.0,
+                  label=f"reduced (order {result.order})")
         axis.set_ylabel("step response")
-        axis.set_title(_pair_label(result.full, i, j) + " (unit step)", fontsize=8)
-        axis.legend(fontsize=7)
-    axes[-1, 0].set_xlabel("time [s]")
-    return figure
+        axis.set_xlabel("time [s]")
+        axis.set_title(_pair_label(result.full, i, j) + ", unit step")
+    layout.legend(*_handles(cells[:len(chosen)]), columns=2)
+    return layout.figure
 
 
-def loop_bode(loops: dict, title: str = ""):
-    """Open-loop Bode diagrams of the cascade loops with crossover and phase-crossover marked.
+# ------------------------------------------------------------------------------ control loops
+def loop_names(loops: dict) -> list[str]:
+    return sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
 
-    ``loops``: label -> LoopAnalysis (several labels overlay, e.g. initial and tuned)."""
-    plt = _pyplot()
-    names = sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
-    figure, axes = plt.subplots(2 * len(names), 1, figsize=(7.0, 2.3 * 2 * len(names)), squeeze=False, layout="constrained")
-    for row, name in enumerate(names):
-        mag, phase = axes[2 * row, 0], axes[2 * row + 1, 0]
-        for (label, analysis), colour, style in zip(loops.items(), MODE_COLOURS, RUN_STYLES):
-            if analysis.name != name:
-                continue
-            hz = analysis.omega / (2 * np.pi)
-            values = analysis.open_loop
-            mag.semilogx(hz, 20 * np.log10(np.abs(values)), style, color=colour, label=label)
-            phase.semilogx(hz, np.degrees(np.unwrap(np.angle(values))), style, color=colour)
-            m = analysis.margins
-            if m.crossover_rad_s:
-                for axis in (mag, phase):
-                    axis.axvline(m.crossover_rad_s / (2 * np.pi), color=colour, linewidth=0.7, linestyle=":")
-                mag.annotate(f"PM {m.phase_margin_deg:.1f} deg", (m.crossover_rad_s / (2 * np.pi), 0), fontsize=7, color=colour,
-                             xytext=(4, 4), textcoords="offset points")
-            if m.phase_crossover_rad_s and m.gain_margin_db is not None:
-                mag.annotate(f"GM {m.gain_margin_db:.1f} dB", (m.phase_crossover_rad_s / (2 * np.pi), -m.gain_margin_db), fontsize=7,
-                             color=colour, xytext=(4, -10), textcoords="offset points")
-                mag.plot([m.phase_crossover_rad_s / (2 * np.pi)] * 2, [0, -m.gain_margin_db], color=colour, linewidth=1.2)
-        mag.axhline(0, color="black", linewidth=0.6)
-        phase.axhline(-180, color="black", linewidth=0.6)
-        mag.set_ylabel("open-loop gain [dB]")
-        phase.set_ylabel("phase [deg]")
-        mag.set_title(f"{name} loop (broken at the {'speed controller output' if name == 'speed' else 'speed set-point'})", fontsize=8)
-        mag.legend(fontsize=7)
-        phase.set_xlabel("frequency [Hz]")
-    if title:
-        figure.suptitle(title, fontsize=9)
-    return figure
+
+def margin_label(label: str, analysis) -> str:
+    m = analysis.margins
+    parts = []
+    if m.phase_margin_deg is not None:
+        parts.append(f"PM {formats.deg(m.phase_margin_deg)} deg at {formats.hz(formats.rad_s_to_hz(m.crossover_rad_s))} Hz")
+    if m.gain_margin_db is not None:
+        parts.append(f"GM {formats.db(m.gain_margin_db)} dB at {formats.hz(formats.rad_s_to_hz(m.phase_crossover_rad_s))} Hz")
+    return f"{label}: " + (", ".join(parts) if parts else "no crossover")
+
+
+def loop_bode(loops: dict, name: str, first_mode_hz: float | None = None):
+    """Open-loop Bode diagram of one cascade loop (several labels overlay: initial and tuned),
+    with the crossover (dotted) and the gain margin (a bar at the phase crossover) marked."""
+    chosen = [(label, a) for label, a in loops.items() if a.name == name]
+    features = [first_mode_hz]
+    for _, a in chosen:
+        features += [formats.rad_s_to_hz(v) for v in (a.margins.crossover_rad_s, a.margins.phase_crossover_rad_s, a.bandwidth_rad_s)]
+    hz = chosen[0][1].omega / (2 * np.pi)
+    lo, hi = _log_band(features, (float(hz[0]), float(hz[-1])))
+    layout = Layout([2.1, 1.6], legend_rows=len(chosen), titled=(0,))
+    mag, phase = layout.axes
+    curves = []
+    for (label, analysis), colour, style in zip(chosen, MODE_COLOURS, RUN_STYLES):
+        f = analysis.omega / (2 * np.pi)
+        inside = (f >= lo) & (f <= hi)
+        values = analysis.open_loop
+        curves.append((_magnitude_db(values), inside))
+        mag.semilogx(f[inside], curves[-1][0][inside], style, color=colour, linewidth=1.1, label=margin_label(label, analysis))
+        phase.semilogx(f[inside], np.degrees(np.unwrap(np.angle(values)))[inside], style, color=colour, linewidth=1.1)
+        m = analysis.margins
+        if m.crossover_rad_s:
+            for axis in (mag, phase):
+                axis.axvline(m.crossover_rad_s / (2 * np.pi), color=colour, linewidth=0.7, linestyle=":")
+        if m.phase_crossover_rad_s and m.gain_margin_db is not None:
+            mag.plot([m.phase_crossover_rad_s / (2 * np.pi)] * 2, [0, -m.gain_margin_db], color=colour, linewidth=1.6)
+    peak = max(float(np.max(c[inside])) for c, inside in curves)
+    low = max(min(float(np.min(c[inside])) for c, inside in curves), peak - DB_FLOOR)
+    mag.set_ylim(min(low, -10.0) - 3, max(peak, 10.0) + 3)
+    mag.axhline(0, color="black", linewidth=0.6)
+    phase.axhline(-180, color="black", linewidth=0.6)
+    _bode_axes(mag, phase, (lo, hi), "open-loop gain [dB]",
+               f"{name} loop, open at the {'speed controller output' if name == 'speed' else 'speed set-point'}")
+    layout.legend(*_handles([mag]), columns=1)
+    return layout.figure
 
 
 def nichols(loops: dict):
     """Nichols charts (open-loop gain vs phase) with closed-loop M contours, as SICOMAT shows them."""
-    plt = _pyplot()
-    names = sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
-    figure, axes = plt.subplots(1, len(names), figsize=(3.6 * len(names), 3.6), squeeze=False, layout="constrained")
-    phase_grid = np.linspace(-360, 0, 361)
-    gain_grid = np.linspace(-40, 40, 321)
+    names = loop_names(loops)
+    entries = len(loops)
+    layout = Layout([2.9], columns=len(names), legend_rows=legend_rows(entries, 2), titled=(0,), wspace=0.9)
+    axes = layout.axes[0] if len(names) > 1 else [layout.axes[0]]
+    phase_grid = np.linspace(-360, 0, 181)
+    gain_grid = np.linspace(-40, 40, 161)
     pp, gg = np.meshgrid(np.radians(phase_grid), gain_grid)
     loop_gain = 10 ** (gg / 20) * np.exp(1j * pp)
     closed = 20 * np.log10(np.abs(loop_gain / (1 + loop_gain)))
     levels = [-12, -6, -3, -1, 0.5, 1, 2.3, 3, 6, 12]
-    for axis, name in zip(axes[0], names):
+    for axis, name in zip(axes, names):
         contours = axis.contour(phase_grid, gain_grid, closed, levels=levels, colors="#9e9e9e", linewidths=0.5)
         axis.clabel(contours, fmt="%g dB", fontsize=6)
         for (label, analysis), colour, style in zip(loops.items(), MODE_COLOURS, RUN_STYLES):
@@ -300,55 +492,77 @@ def nichols(loops: dict):
             values = analysis.open_loop
             phase = np.degrees(np.unwrap(np.angle(values)))
             phase = phase - 360 * np.round((phase[len(phase) // 2] + 180) / 360)  # centre on the -180 deg axis
-            axis.plot(phase, 20 * np.log10(np.abs(values)), style, color=colour, linewidth=1.1, label=label)
+            axis.plot(phase, _magnitude_db(values), style, color=colour, linewidth=1.1, label=label)
         axis.plot([-180], [0], "x", color=COLOURS["limit"])
         axis.set_xlim(-360, 0)
         axis.set_ylim(-40, 40)
         axis.set_xlabel("open-loop phase [deg]")
         axis.set_ylabel("open-loop gain [dB]")
-        axis.set_title(f"{name} loop, Nichols chart", fontsize=8)
-        axis.legend(fontsize=6, loc="lower left")
-    return figure
+        axis.set_title(f"{name} loop, Nichols chart")
+    layout.legend(*_handles(axes), columns=2)
+    return layout.figure
+
+
+def step_label(label: str, analysis) -> str:
+    info = analysis.step
+    if info.get("unstable"):
+        return f"{label}: unstable"
+    parts = []
+    if info.get("overshoot_percent") is not None:
+        parts.append(f"overshoot {formats.overshoot(info['overshoot_percent'])} %")
+    if info.get("rise_time_s"):
+        parts.append(f"rise {formats.seconds(info['rise_time_s'])} s")
+    if info.get("settling_time_s"):
+        parts.append(f"settling {formats.seconds(info['settling_time_s'])} s")
+    return f"{label}: " + ", ".join(parts) if parts else label
 
 
 def loop_steps(loops: dict):
-    plt = _pyplot()
-    names = sorted({a.name for a in loops.values()}, key=lambda n: 0 if n == "speed" else 1)
-    figure, axes = plt.subplots(len(names), 1, figsize=(7.0, 2.4 * len(names)), squeeze=False, layout="constrained")
-    for axis, name in zip(axes[:, 0], names):
+    names = loop_names(loops)
+    entries = len(loops)
+    layout = Layout([1.7] * len(names), legend_rows=entries, titled=tuple(range(len(names))), shared=False)
+    axes = layout.axes if len(names) > 1 else [layout.axes[0]]
+    for axis, name in zip(axes, names):
+        chosen = [(label, a) for label, a in loops.items() if a.name == name]
+        settled = [a.step.get("settling_time_s") for _, a in chosen]
+        end = max(float(a.step_time[-1]) for _, a in chosen)
+        if all(s for s in settled):
+            end = min(end, SETTLING_SPAN * max(settled))
         for (label, analysis), colour, style in zip(loops.items(), MODE_COLOURS, RUN_STYLES):
             if analysis.name != name:
                 continue
-            info = analysis.step
-            text = "unstable" if info.get("unstable") else (f"overshoot {info['overshoot_percent']:.1f} %, rise {info['rise_time_s'] * 1e3:.3g} ms"
-                                                           if info.get("rise_time_s") else "")
-            axis.plot(analysis.step_time, analysis.step_response, style, color=colour, label=f"{label}: {text}")
+            inside = analysis.step_time <= end
+            axis.plot(analysis.step_time[inside], analysis.step_response[inside], style, color=colour, linewidth=1.1,
+                      label=step_label(label, analysis))
         axis.axhline(1.0, color="black", linewidth=0.5)
+        axis.set_xlim(0, end)
         axis.set_ylabel(f"{name} [per unit step]")
-        axis.set_title(f"closed {name} loop, unit step of its set-point", fontsize=8)
-        axis.legend(fontsize=7)
-    axes[-1, 0].set_xlabel("time [s]")
-    return figure
+        axis.set_title(f"closed {name} loop, unit step of its set-point")
+    axes[-1].set_xlabel("time [s]")
+    layout.legend(*_handles(axes), columns=1)
+    return layout.figure
 
 
+# ------------------------------------------------------------------------------- comparison
 def comparison_signal(comparison, signal, detail: float = 0.5):
     """Measured and simulated signal overlaid (top), their residual (middle) and a detail of
     ``detail`` seconds around the largest error (bottom), where the full record hides it."""
-    plt = _pyplot()
-    figure, (top, middle, bottom) = plt.subplots(3, 1, figsize=(7.0, 5.4), height_ratios=(2.0, 1.0, 1.6), layout="constrained")
-    measured_style = {"color": COLOURS["measured"], "linewidth": 1.2, "label": "measured"}
+    layout = Layout([1.9, 1.0, 1.45], legend_rows=1, titled=(0, 2), shared=False)
+    top, middle, bottom = layout.axes
+    columns = _columns(layout)
+    measured_style = {"color": COLOURS["measured"], "linewidth": 1.1, "label": "measured"}
     simulated_style = {"color": COLOURS["simulated"], "linewidth": 1.0, "linestyle": "--", "label": f"simulated ({comparison.run})"}
-    top.plot(*envelope(signal.time, signal.measured), **measured_style)
-    top.plot(*envelope(signal.time, signal.simulated), **simulated_style)
+    top.plot(*envelope(signal.time, signal.measured, columns), **measured_style)
+    top.plot(*envelope(signal.time, signal.simulated, columns), **simulated_style)
     top.set_ylabel(f"{signal.name} [{signal.unit}]")
-    top.legend(fontsize=7, loc="best")
     relative = signal.metrics["relative_error"]
-    top.set_title(f"{signal.name}: measured vs simulated (relative error {100 * relative:.4g} %)")
-    middle.plot(*envelope(signal.time, signal.residual), color=COLOURS["limit"], linewidth=0.8)
+    top.set_title(f"{signal.name}: measured and simulated, relative error {formats.percent(relative, 4)} %")
+    middle.plot(*envelope(signal.time, signal.residual, columns), color=COLOURS["limit"], linewidth=0.8)
     middle.axhline(0.0, color="black", linewidth=0.6)
     middle.set_ylabel(f"residual [{signal.unit}]")
     middle.set_xlabel("time [s]")
     middle.sharex(top)
+    top.tick_params(labelbottom=False)
     worst = float(signal.time[int(np.argmax(np.abs(signal.residual)))])
     start = max(float(signal.time[0]), worst - detail / 2)
     stop = min(float(signal.time[-1]), start + detail)
@@ -357,29 +571,31 @@ def comparison_signal(comparison, signal, detail: float = 0.5):
     bottom.plot(signal.time[inside], signal.simulated[inside], **simulated_style)
     bottom.set_ylabel(f"{signal.name} [{signal.unit}]")
     bottom.set_xlabel("time [s]")
-    bottom.set_title(f"detail around the largest error (t = {worst:.4g} s)", fontsize=8)
+    bottom.set_title(f"detail around the largest error (t = {formats.seconds(worst)} s)")
     top.axvspan(start, stop, color=COLOURS["reference"], alpha=0.15, linewidth=0)
-    return figure
+    layout.legend(*_handles([top]), columns=2)
+    return layout.figure
 
 
 def tube_plot(signal):
     """The tolerance tube around the measured signal, drawn relative to the measurement (the tube
     is often far narrower than the signal's range): edges minus measured, simulated minus measured,
     samples outside the tube marked."""
-    plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(7.0, 2.9), layout="constrained")
+    outside = (signal.simulated < signal.tube_lower) | (signal.simulated > signal.tube_upper)
+    layout = Layout([2.2], legend_rows=1, titled=(0,))
+    axis = layout.axes[0]
+    columns = _columns(layout)
     lower = signal.tube_lower - signal.measured
     upper = signal.tube_upper - signal.measured
-    t_low, lower = envelope(signal.time, lower)
-    t_up, upper = envelope(signal.time, upper)
+    t_low, lower = envelope(signal.time, lower, columns)
+    t_up, upper = envelope(signal.time, upper, columns)
     axis.fill_between(t_low, lower, np.interp(t_low, t_up, upper), color=COLOURS["reference"], alpha=0.25, linewidth=0, label="tube")
-    axis.plot(*envelope(signal.time, -signal.residual), color=COLOURS["simulated"], linewidth=0.9, label="simulated − measured")
-    outside = (signal.simulated < signal.tube_lower) | (signal.simulated > signal.tube_upper)
+    axis.plot(*envelope(signal.time, -signal.residual, columns), color=COLOURS["simulated"], linewidth=0.9, label="simulated − measured")
     if np.any(outside):
         axis.plot(signal.time[outside], -signal.residual[outside], "x", color=COLOURS["limit"], markersize=3,
-                  label=f"outside ({100 * np.mean(outside):.3g} %)")
+                  label=f"outside ({formats.percent(np.mean(outside))} %)")
     axis.set_xlabel("time [s]")
     axis.set_ylabel(f"{signal.name} − measured [{signal.unit}]")
     axis.set_title(f"{signal.name}: tolerance tube")
-    axis.legend(fontsize=7, loc="best")
-    return figure
+    layout.legend(*_handles([axis]), columns=3)
+    return layout.figure

@@ -8,7 +8,9 @@ byte-identical reports.
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -51,13 +53,15 @@ def report_date() -> str:
 def _environment():
     import jinja2
 
+    from . import formats
+
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(templates_dir())),
         autoescape=jinja2.select_autoescape(["html", "j2"], default_for_string=True),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
     )
-    env.filters["num"] = format_number
+    env.filters.update(formats.FILTERS)
     return env
 
 
@@ -67,25 +71,10 @@ def _css() -> str:
 
 
 def format_number(value, digits: int = 5) -> str:
-    """Engineering number formatting for tables: 5 significant digits, '-' for missing."""
-    if value is None:
-        return "–"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, (int,)) and not isinstance(value, bool):
-        return str(value)
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    if number != number:
-        return "–"
-    if number == 0:
-        return "0"
-    magnitude = abs(number)
-    if 1e-3 <= magnitude < 1e6:
-        return f"{number:.{digits}g}"
-    return f"{number:.{digits - 1}e}"
+    """Plain numbers in tables: ``digits`` significant digits, '–' for missing (see formats)."""
+    from . import formats
+
+    return formats.num(value, digits)
 
 
 def parameter_rows(case) -> list[dict]:
@@ -129,6 +118,157 @@ def parameter_rows(case) -> list[dict]:
     return rows
 
 
+def gain_units(case, frequency=None, tuning=None) -> dict[str, str]:
+    """Units of the cascade gains for table heads, from the loops' measured units and the unit
+    of the speed controller's output (the current set-point when there is a current loop).
+
+    kp: speed-controller output per speed unit; ti: s; kv: speed set-point per position unit
+    ("1/s" when speed is position per second, "(rad/s)/m" for a motor speed over a linear scale).
+    """
+    loops = {}
+    for source in (frequency.loops if frequency is not None else {},
+                   tuning.optimised.loops if tuning is not None else {}):
+        loops.update({name: analysis for name, analysis in source.items() if name not in loops})
+    speed = loops["speed"].unit if "speed" in loops else None
+    position = loops["position"].unit if "position" in loops else None
+    output = None
+    control, actuator = case.spec.control, case.spec.actuator
+    if control is not None and control.current is not None:
+        output = "A"
+    elif actuator is not None:
+        from ..models.motor import actuator_model
+
+        output = actuator_model(actuator).command_unit
+    units = {"ti": "s"}
+    units["kp"] = f"{output}/({speed})" if output and speed else "command/speed"
+    if speed and position:
+        units["kv"] = "1/s" if speed == f"{position}/s" else f"({speed})/{position}"
+    else:
+        units["kv"] = "speed/position"
+    return units
+
+
+_TARGETS = {
+    "speed_crossover_rad_s": ("speed-loop crossover", "hz_from_rad_s"),
+    "position_crossover_rad_s": ("position-loop crossover", "hz_from_rad_s"),
+    "speed_phase_margin_deg": ("speed-loop phase margin", "deg"),
+    "position_phase_margin_deg_min": ("position-loop phase margin, at least", "deg"),
+    "gain_margin_db_min": ("gain margin, at least", "db"),
+    "speed_overshoot": ("speed-step overshoot", "percent"),
+    "integral_overshoot": ("overshoot window of the integral action", "percent"),
+    "position_overshoot": ("position-step overshoot", "percent"),
+}
+
+
+def target_text(targets: dict) -> str:
+    """The tuning targets as one sentence, each in its quantity's format and unit."""
+    from . import formats as f
+
+    def one(value, kind: str) -> str:
+        if isinstance(value, (list, tuple)):
+            return "–".join(one(v, kind).split(" ")[0] for v in value) + (" %" if kind == "percent" else "")
+        if kind == "hz_from_rad_s":
+            return f"{f.hz(f.rad_s_to_hz(value))} Hz"
+        if kind == "deg":
+            return f"{f.deg(value)} deg"
+        if kind == "db":
+            return f"{f.db(value)} dB"
+        if kind == "percent":
+            return f"{f.percent(value)} %"
+        return f.num(value)
+
+    parts = []
+    for key, value in targets.items():
+        label, kind = _TARGETS.get(key, (key.replace("_", " "), "num"))
+        parts.append(f"{label} {one(value, kind)}")
+    return "; ".join(parts)
+
+
+def summary_items(case_result) -> list[dict]:
+    """The report's opening summary: per analysis, its key numbers as (label, text) rows and
+    what it concluded -- every number read from the result objects, formatted by ``formats``."""
+    from . import formats as f
+
+    results = case_result.results
+    items: list[dict] = []
+
+    def item(anchor: str, title: str, rows: list[tuple[str, str]], conclusion: str = "") -> None:
+        items.append({"anchor": anchor, "title": title, "rows": rows, "conclusion": conclusion})
+
+    modal = results.get("modal")
+    if modal is not None:
+        flexible = [m for m in modal.modes if not m.rigid_body][:3]
+        text = ", ".join(f"{f.hz(m.frequency_hz)} Hz" + (f" (damping {f.percent(m.damping_ratio)} %)" if m.damping_ratio is not None else "")
+                         for m in flexible) or "none"
+        rows = [("first flexible modes", text)]
+        if modal.rigid_body_modes:
+            rows.append(("rigid-body modes", str(modal.rigid_body_modes)))
+        item("modal", "Modal analysis", rows, f"{f.plural(len(modal.modes), 'mode')} of a model with "
+             f"{f.plural(len(modal.dof_names), 'degree of freedom', 'degrees of freedom')} ({modal.undamped_method}).")
+    reductions = results.get("reduce")
+    if reductions is not None:
+        rows = [(r.label or r.method, f"{r.full_order} → {r.order} states, relative H∞ error {f.percent(r.hinf_error_relative)} %"
+                 + (f" at {f.hz(r.hinf_error_frequency_hz)} Hz" if math.isfinite(r.hinf_error_frequency_hz) else ""))
+                for r in reductions.results]
+        front = reductions.trade_offs()
+        conclusion = ""
+        if front:
+            conclusion = ("Best trade-offs (no other reduction has both fewer states and a smaller error): "
+                          + "; ".join(f"{r.label or r.method} ({r.order} states, {f.percent(r.hinf_error_relative)} %)" for r in front) + ".")
+        item("reduction", "Model reduction", rows, conclusion)
+    frequency = results.get("frequency")
+    if frequency is not None:
+        rows = []
+        for name, lp in frequency.loops.items():
+            m = lp.margins
+            rows.append((f"{name} loop", ("stable" if lp.stable else "UNSTABLE")
+                         + f"; phase margin {f.deg(m.phase_margin_deg)} deg at {f.hz(f.rad_s_to_hz(m.crossover_rad_s))} Hz"
+                         + f"; gain margin {f.db(m.gain_margin_db)} dB; bandwidth {f.hz(f.rad_s_to_hz(lp.bandwidth_rad_s))} Hz"))
+        item("frequency", "Frequency analysis (the case's gains)", rows,
+             "All loops are stable." if all(lp.stable for lp in frequency.loops.values()) else "A loop is unstable.")
+    tuning = results.get("tune")
+    if tuning is not None:
+        units = gain_units(case_result.case, frequency, tuning)
+        g = tuning.optimised.gains
+        gains = [f"kp = {f.num(g.kp)} {units['kp']}"]
+        if g.ti is not None:
+            gains.append(f"ti = {f.seconds(g.ti)} s")
+        if g.kv is not None:
+            gains.append(f"kv = {f.num(g.kv)} {units['kv']}")
+        rows = [("tuned gains", ", ".join(gains))]
+        for loop, values in (("speed", tuning.optimised.speed), ("position", tuning.optimised.position)):
+            if values:
+                rows.append((f"tuned {loop} loop", f"phase margin {f.deg(values.get('phase_margin_deg'))} deg at "
+                             f"{f.hz(f.rad_s_to_hz(values.get('crossover_rad_s')))} Hz; gain margin {f.db(values.get('gain_margin_db'))} dB; "
+                             f"step overshoot {f.overshoot(values.get('overshoot_percent'))} %"))
+        item("tuning", f"Controller tuning ({tuning.method} approach)", rows, f"{tuning.iterations} evaluations of the full-model loops.")
+    simulation = results.get("simulate")
+    if simulation is not None:
+        rows = []
+        for run in simulation.runs.values():
+            errors = [s for name, s in run.signals.items() if name.endswith("_error")]
+            text = f"{f.seconds(run.simulated_time_s)} s simulated, {run.method}"
+            for s in errors:
+                text += f"; {s.name.replace('_', ' ')}: largest {f.num(s.peak, 4)} {s.unit}, RMS {f.num(s.rms, 4)} {s.unit}"
+            rows.append((run.name, text))
+        item("simulation", "Simulation", rows)
+    curves = results.get("torque_speed")
+    if curves is not None:
+        item("torque-speed", "Torque-speed characteristic",
+             [("supply voltages", ", ".join(f"{f.num(v)} V" for v in curves.voltages)),
+              ("motor models", ", ".join(m.replace("_", " ") for m in curves.speed_by_model))])
+    comparison = results.get("compare")
+    if comparison is not None:
+        rows = [(f"{s.name} [{s.unit}]", f"relative error {f.percent(s.metrics['relative_error'], 4)} %, RMSE {f.num(s.metrics['rmse'], 4)}, "
+                 f"largest error {f.num(s.metrics['max_abs_error'], 4)}" + ("" if not s.checked else ("; passed" if s.passed else "; FAILED")))
+                for s in comparison.signals.values()]
+        failed = comparison.failures()
+        conclusion = (f"All {len(comparison.checks)} acceptance checks passed." if comparison.checks and not failed else
+                      f"{len(failed)} of {len(comparison.checks)} acceptance checks failed." if failed else "No acceptance limits given.")
+        item("comparison", "Simulation against measurement", rows, conclusion)
+    return items
+
+
 def render_html(case_result, figures: dict[str, str]) -> str:
     """HTML text of the report for one :class:`~mechsim.pipeline.CaseResult`."""
     from .. import __version__
@@ -136,6 +276,9 @@ def render_html(case_result, figures: dict[str, str]) -> str:
     case = case_result.case
     template = _environment().get_template("report.html.j2")
     modal = case_result.results.get("modal")
+    frequency = case_result.results.get("frequency")
+    tuning = case_result.results.get("tune")
+    comparison = case_result.results.get("compare")
     return template.render(
         css=_css(),
         case=case,
@@ -145,13 +288,17 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         # timings differ from run to run: a reproducible report leaves them out
         reproducible=bool(os.environ.get("SOURCE_DATE_EPOCH")),
         parameters=parameter_rows(case),
+        summary=summary_items(case_result),
+        checks=comparison.checks if comparison is not None else (),
         modal=modal,
         simulation=case_result.results.get("simulate"),
         reductions=case_result.results.get("reduce"),
-        frequency=case_result.results.get("frequency"),
-        tuning=case_result.results.get("tune"),
+        frequency=frequency,
+        tuning=tuning,
+        gain_units=gain_units(case, frequency, tuning) if (frequency is not None or tuning is not None) else {},
+        targets=target_text(tuning.targets) if tuning is not None and tuning.targets else "",
         torque_speed=case_result.results.get("torque_speed"),
-        comparison=case_result.results.get("compare"),
+        comparison=comparison,
         measurement=case.spec.measurement,
         figures=figures,
         wall_times=case_result.wall_times,
@@ -159,59 +306,87 @@ def render_html(case_result, figures: dict[str, str]) -> str:
     )
 
 
-def build_figures(case_result) -> dict[str, str]:
-    """Every figure the report shows, as inline SVG strings keyed by name."""
+def build_figures(case_result) -> dict[str, list[str]]:
+    """Every figure the report shows, as inline SVG strings: name -> the figures of that name
+    (stacked quantities that would not fit one page are split into several)."""
     from . import figures as fig
 
-    out: dict[str, str] = {}
-    modal = case_result.results.get("modal")
+    out: dict[str, list[str]] = {}
+
+    def add(name: str, *figures) -> None:
+        out.setdefault(name, []).extend(fig.to_svg(figure) for figure in figures)
+
+    results = case_result.results
+    modal = results.get("modal")
+    first_mode = None
     if modal is not None and len(modal.modes) > 0:
-        out["mode_shapes"] = fig.to_svg(fig.mode_shapes(modal))
-    simulation = case_result.results.get("simulate")
+        add("mode_shapes", fig.mode_shapes(modal))
+        flexible = [m for m in modal.modes if not m.rigid_body]
+        first_mode = flexible[0].frequency_hz if flexible else None
+    simulation = results.get("simulate")
     if simulation is not None:
         runs = list(simulation.runs.values())
-        out["time_histories"] = fig.to_svg(fig.time_histories(runs, fig.simulation_panels(runs[0])))
-    curves = case_result.results.get("torque_speed")
+        add("time_histories", *fig.time_histories(runs, fig.simulation_panels(runs[0])))
+    curves = results.get("torque_speed")
     if curves is not None:
-        out["torque_speed"] = fig.to_svg(fig.torque_speed_curves(curves))
-    frequency = case_result.results.get("frequency")
+        add("torque_speed", fig.torque_speed_curves(curves))
+    frequency = results.get("frequency")
     if frequency is not None:
         loops = {f"{name} loop": analysis for name, analysis in frequency.loops.items()}
-        out["frequency_bode"] = fig.to_svg(fig.loop_bode(loops))
-        out["frequency_nichols"] = fig.to_svg(fig.nichols(loops))
-        out["frequency_steps"] = fig.to_svg(fig.loop_steps(loops))
-    tuning = case_result.results.get("tune")
+        for name in fig.loop_names(loops):
+            add("frequency_bode", fig.loop_bode(loops, name, first_mode))
+        add("frequency_nichols", fig.nichols(loops))
+        add("frequency_steps", fig.loop_steps(loops))
+    tuning = results.get("tune")
     if tuning is not None:
         loops = {}
         for label, part in (("initial", tuning.initial), ("tuned", tuning.optimised)):
             if part is not None:
                 for name, analysis in part.loops.items():
                     loops[f"{label} {name}"] = analysis
-        out["tune_bode"] = fig.to_svg(fig.loop_bode(loops))
-        out["tune_nichols"] = fig.to_svg(fig.nichols(loops))
-        out["tune_steps"] = fig.to_svg(fig.loop_steps(loops))
-    comparison = case_result.results.get("compare")
+        for name in fig.loop_names(loops):
+            add("tune_bode", fig.loop_bode(loops, name, tuning.mechanical_frequency_hz or first_mode))
+        add("tune_nichols", fig.nichols(loops))
+        add("tune_steps", fig.loop_steps(loops))
+    comparison = results.get("compare")
     if comparison is not None:
         for name, signal in comparison.signals.items():
-            out[f"compare_{name}"] = fig.to_svg(fig.comparison_signal(comparison, signal))
+            add(f"compare_{name}", fig.comparison_signal(comparison, signal))
             if signal.tube_lower is not None:
-                out[f"tube_{name}"] = fig.to_svg(fig.tube_plot(signal))
-    reductions = case_result.results.get("reduce")
+                add(f"tube_{name}", fig.tube_plot(signal))
+    reductions = results.get("reduce")
     if reductions is not None:
         for index, result in enumerate(reductions.results):
             if result.hankel_singular_values is not None and len(result.hankel_singular_values):
-                out[f"reduce{index}_hsv"] = fig.to_svg(fig.hankel_values(result))
+                add(f"reduce{index}_hsv", fig.hankel_values(result))
             if result.responses is not None:
-                out[f"reduce{index}_bode"] = fig.to_svg(fig.bode_comparison(result))
+                chosen, _ = fig.pairs(result.full)
+                add(f"reduce{index}_bode", fig.bode_comparison(result, chosen))
                 if "time" in result.responses:
-                    out[f"reduce{index}_step"] = fig.to_svg(fig.step_comparison(result))
+                    add(f"reduce{index}_step", fig.step_comparison(result, chosen))
     return out
 
 
-def render_pdf(html: str) -> bytes:
-    """The same report as PDF (WeasyPrint: print CSS, page numbers, table of contents with page
-    numbers, bookmarks). With SOURCE_DATE_EPOCH set the bytes are reproducible: the creation date
-    comes from the HTML and fontTools stamps subset fonts with that epoch."""
+_INLINE_SVG = re.compile(r"<svg\b.*?</svg>", re.S)
+
+
+def print_html(html: str) -> str:
+    """The report's HTML for WeasyPrint: every inline SVG figure becomes an ``<img>`` of the same
+    SVG (a data URL). WeasyPrint then draws it with its SVG renderer alone instead of running
+    every element of the drawing through the HTML parser and the CSS cascade first: the 5M4S
+    axis' PDF took 14 s of which 11 s went there (measured); the pixels are the same."""
+    import base64
+
+    def image(match: re.Match) -> str:
+        data = base64.b64encode(match.group(0).encode("utf-8")).decode("ascii")
+        return f'<img class="figure" alt="figure" src="data:image/svg+xml;base64,{data}">'
+
+    return _INLINE_SVG.sub(image, html)
+
+
+def layout_pdf(html: str):
+    """The laid-out WeasyPrint document of a report (pages and their box trees); the PDF is
+    ``layout_pdf(html).write_pdf()``, and the layout tests walk its boxes."""
     import warnings
 
     try:
@@ -232,8 +407,19 @@ def render_pdf(html: str) -> bytes:
     logging.getLogger("weasyprint").setLevel(logging.ERROR)
     logging.getLogger("fontTools").setLevel(logging.ERROR)
     try:
-        return weasyprint.HTML(string=html, base_url=str(templates_dir())).write_pdf()
+        return weasyprint.HTML(string=print_html(html), base_url=str(templates_dir())).render()
     except Exception as exc:  # a rendering failure is a report failure, not a crash
+        raise ReportError(f"PDF rendering failed ({type(exc).__name__}): {exc}") from None
+
+
+def render_pdf(html: str) -> bytes:
+    """The same report as PDF (WeasyPrint: print CSS, page numbers, table of contents with page
+    numbers, bookmarks). With SOURCE_DATE_EPOCH set the bytes are reproducible: the creation date
+    comes from the HTML and fontTools stamps subset fonts with that epoch."""
+    document = layout_pdf(html)
+    try:
+        return document.write_pdf()
+    except Exception as exc:
         raise ReportError(f"PDF rendering failed ({type(exc).__name__}): {exc}") from None
 
 

@@ -167,6 +167,7 @@ def test_tuned_overshoot_is_what_the_engine_simulates(tuned_axis):
     assert overshoot == pytest.approx(predicted, abs=2.0)
 
 
+@pytest.mark.slow
 def test_time_approach_records_iterations_and_hits_its_targets():
     case = load_case(AXIS)
     system = build_system(case)

@@ -178,6 +178,7 @@ def test_5m4s_first_flexible_mode_near_80_hz():
     assert first.frequency_hz == pytest.approx(math.sqrt(1e9 / (3667 + 232)) / (2 * math.pi), rel=2e-3)
 
 
+@pytest.mark.slow
 def test_sparse_path_matches_dense_on_a_large_chain():
     n = 400
     rng = np.random.default_rng(3)
