@@ -186,19 +186,14 @@ def test_batch_exit_code_is_the_most_severe_never_a_count(batch_cases, tmp_path)
 
 
 @pytest.mark.slow
-def test_batch_survives_a_hanging_case_and_reports_everything(batch_cases, tmp_path):
-    # the hanging case first: it holds one of the two jobs until the timeout while the other
-    # job runs the three others, so the batch takes the timeout, not the timeout plus the rest
-    result, junit = batch(batch_cases["hang"], batch_cases["pass"], batch_cases["fail"], batch_cases["bad"], tmp_path=tmp_path,
-                          timeout="10")
-    assert result.returncode == 3
-    assert "[4/4]" in result.stderr  # progress on stderr
+def test_batch_reports_every_case_index_and_junit(batch_cases, tmp_path):
+    result, junit = batch(batch_cases["pass"], batch_cases["fail"], batch_cases["bad"], tmp_path=tmp_path, timeout="300")
+    assert result.returncode == 2
+    assert "[3/3]" in result.stderr  # progress on stderr
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     status = {Path(c["file"]).stem: c["status"] for c in summary["cases"]}
-    assert status == {"emps_pass": "passed", "emps_fail": "failed", "broken": "bad input", "endless": "crashed"}
-    assert summary["exit_code"] == 3 and summary["counts"] == {"passed": 1, "failed": 1, "bad input": 1, "crashed": 1}
-    endless = next(c for c in summary["cases"] if c["status"] == "crashed")
-    assert "timed out after 10 s" in endless["message"]
+    assert status == {"emps_pass": "passed", "emps_fail": "failed", "broken": "bad input"}
+    assert summary["exit_code"] == 2 and summary["counts"] == {"passed": 1, "failed": 1, "bad input": 1, "crashed": 0}
     # the passing case's report is there and linked from the index
     index = (tmp_path / "out" / "index.html").read_text()
     assert 'href="emps_pass/report.html"' in index and (tmp_path / "out" / "emps_pass" / "report.html").is_file()
@@ -207,15 +202,33 @@ def test_batch_survives_a_hanging_case_and_reports_everything(batch_cases, tmp_p
     cases = suite.findall("testcase")
     per_case = [c for c in cases if c.get("classname") == "mechsim.case"]
     checks = [c for c in cases if c.get("classname") != "mechsim.case"]
-    assert len(per_case) == 4 and len(checks) == 10  # 5 checks in each EMPS case
-    assert int(suite.get("tests")) == 14 and int(suite.get("errors")) == 2 and int(suite.get("failures")) == 2
+    assert len(per_case) == 3 and len(checks) == 10  # 5 checks in each EMPS case
+    assert int(suite.get("tests")) == 13 and int(suite.get("errors")) == 1 and int(suite.get("failures")) == 2
     failed_check = next(c for c in checks if c.find("failure") is not None)
     assert failed_check.get("name") == "emps_fail.force.relative_error"
     assert "relative_error = 0.0" in failed_check.find("failure").get("message")
     assert "limit <= 0.01" in failed_check.find("failure").get("message")
     errors = {c.get("name"): c.find("error") for c in per_case if c.find("error") is not None}
     assert errors["broken"].get("type") == "bad_input" and "must be greater than 0" in errors["broken"].text
-    assert errors["endless"].get("type") == "crashed"
+
+
+@pytest.mark.slow
+def test_batch_survives_a_hanging_case(batch_cases, tmp_path):
+    """A case that would run for a day is stopped at the timeout and reported as crashed; the
+    batch still writes its summary, index and JUnit. (2 s: the other cases are checked above
+    without a timeout to wait for.)"""
+    result, junit = batch(batch_cases["hang"], batch_cases["bad"], tmp_path=tmp_path, timeout="2")
+    assert result.returncode == 3
+    assert "[2/2]" in result.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert {Path(c["file"]).stem: c["status"] for c in summary["cases"]} == {"endless": "crashed", "broken": "bad input"}
+    assert summary["exit_code"] == 3 and summary["counts"] == {"passed": 0, "failed": 0, "bad input": 1, "crashed": 1}
+    endless = next(c for c in summary["cases"] if c["status"] == "crashed")
+    assert "timed out after 2 s" in endless["message"] and endless["wall_time_s"] < 30
+    assert "endless" in (tmp_path / "out" / "index.html").read_text()
+    suite = ET.parse(junit).getroot()
+    errors = {c.get("name"): c.find("error") for c in suite.findall("testcase") if c.find("error") is not None}
+    assert errors["endless"].get("type") == "crashed" and errors["broken"].get("type") == "bad_input"
 
 
 def test_batch_of_nothing_is_bad_input(tmp_path):

@@ -724,14 +724,17 @@ class ReductionResult:
     reduced_second_order: SecondOrderModel | None = None  # modal truncation: the reduced model in M, D, K form
 
     def natural_frequencies_hz(self, model: str = "reduced") -> np.ndarray:
-        """Natural frequencies ``|s| / (2 pi)`` of the poles of the ``"full"`` or ``"reduced"``
-        model [Hz], ascending, one per complex pair, poles at zero left out (the report's
-        frequency ranges run from the first full-model mode to the last kept one)."""
+        """Natural frequencies ``|s| / (2 pi)`` of the modes of the ``"full"`` or ``"reduced"``
+        model [Hz], ascending: one per complex pole pair (the vibration modes); the real poles
+        (friction, rigid-body drift) only when the model has no complex pair, poles at zero never.
+        The report's frequency ranges run from the first full-model mode to the last kept one."""
         poles = (self.full if model == "full" else self.reduced).poles()
         poles = poles[np.isfinite(poles) & (poles.imag >= 0)]
         magnitude = np.abs(poles)
         scale = float(magnitude.max()) if magnitude.size else 0.0
-        return np.sort(magnitude[magnitude > 1e-9 * scale]) / (2 * np.pi)
+        nonzero = magnitude > 1e-9 * scale
+        oscillating = nonzero & (poles.imag > 1e-9 * magnitude)
+        return np.sort(magnitude[oscillating if oscillating.any() else nonzero]) / (2 * np.pi)
 
     def to_dict(self) -> dict:
         return {

@@ -43,9 +43,10 @@ LEFT, RIGHT, BOTTOM = 0.85, 0.2, 0.5  # in: room for tick labels and the axis la
 TITLE = 0.3  # in above an axes with a title
 GAP = 0.25  # in between axes that share the time/frequency axis (no tick labels between them)
 LEGEND_ROW = 0.19  # in per row of a legend band
-PIXELS_PER_INCH = 200  # resolution an envelope is exact at (twice a screen's, above a laser print's line width)
+PIXELS_PER_INCH = 150  # resolution an envelope is exact at (1.5 CSS pixels a pixel: a sharp screen)
 DB_FLOOR = 100.0  # dB below the peak shown in magnitude plots
 SETTLING_SPAN = 4.0  # closed-loop steps are shown over this many settling times
+DETAIL_MARKERS = 120  # at most this many measured samples get a dot in a comparison's detail
 _ready = False
 
 
@@ -295,23 +296,25 @@ def pairs(full, limit: int = 4) -> tuple[list[tuple[int, int]], int]:
     return every[:limit], len(every)
 
 
-def hankel_values(result):
-    hsv = result.hankel_singular_values
-    layout = Layout([2.4], legend_rows=1, titled=(0,))
+def hankel_values(results):
+    """Hankel singular values of the full model (the same for every balanced reduction of it)
+    with each reduction's cut, its a-priori bound and its measured H∞ error."""
+    hsv = results[0].hankel_singular_values
+    layout = Layout([2.4], legend_rows=legend_rows(len(results) + 1, 2), titled=(0,))
     axis = layout.axes[0]
     index = np.arange(1, len(hsv) + 1)
     floor = max(hsv.max() * 1e-17, 1e-300)
-    values = np.maximum(hsv, floor)
-    kept = index <= result.cut
-    axis.bar(index[kept], values[kept], color=COLOURS["full"], label="kept")
-    axis.bar(index[~kept], values[~kept], color=COLOURS["reduced"], label="truncated")
-    axis.axvline(result.cut + 0.5, color=COLOURS["limit"], linestyle="--", linewidth=1, label=f"cut after {result.cut}")
+    axis.bar(index, np.maximum(hsv, floor), color="#9fb3c8", label="Hankel singular values")
+    for colour, style, result in zip(MODE_COLOURS[1:] * 2, RUN_STYLES[1:] * 3, results):
+        axis.axvline(result.cut + 0.5, color=colour, linestyle=style, linewidth=1.2,
+                     label=f"{result.label}: cut after {result.cut}, bound 2·Σ tail {formats.num(result.error_bound, 4)}, "
+                           f"H∞ error {formats.num(result.hinf_error, 4)}")
     axis.set_yscale("log")
+    decade_ticks(axis, "y")
     axis.set_xlabel("index (stable part)")
     axis.set_ylabel("Hankel singular value [-]")
-    axis.set_title(f"Hankel singular values: bound 2·Σ tail = {formats.num(result.error_bound, 4)}, "
-                   f"measured H∞ error {formats.num(result.hinf_error, 4)}")
-    layout.legend(*_handles([axis]), columns=3)
+    axis.set_title("Hankel singular values of the full model and where each balanced reduction cuts")
+    layout.legend(*_handles([axis]), columns=1 if len(results) > 1 else 2)
     return layout.figure
 
 
@@ -328,17 +331,32 @@ def _magnitude_db(values: np.ndarray) -> np.ndarray:
     return 20 * np.log10(np.maximum(np.abs(values), 1e-300))
 
 
-def _floor_axis(axis, curves_db, inside) -> None:
-    """Magnitude limits: from DB_FLOOR below the peak to a little above it (inside the band)."""
-    peak = max(float(np.max(c[inside])) for c in curves_db)
-    low = max(min(float(np.min(c[inside])) for c in curves_db), peak - DB_FLOOR)
-    axis.set_ylim(low - 0.05 * (peak - low) - 1, peak + 0.08 * (peak - low) + 1)
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def decade_label(value: float, _position=None) -> str:
+    """``10³`` for a decade tick, in plain Unicode: matplotlib's default ``$10^{3}$`` goes through
+    its mathtext parser at every draw (a third of drawing a Bode grid, measured)."""
+    if not value > 0:
+        return ""
+    exponent = math.log10(value)
+    if abs(exponent - round(exponent)) > 1e-9:
+        return ""
+    return "10" + str(int(round(exponent))).translate(_SUPERSCRIPT)
+
+
+def decade_ticks(axis, which: str = "x") -> None:
+    """Decade ticks without minor ticks and with plain-text labels on a log axis."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
+
+    target = axis.xaxis if which == "x" else axis.yaxis
+    target.set_major_locator(LogLocator(numticks=10))
+    target.set_minor_locator(NullLocator())
+    target.set_major_formatter(FuncFormatter(decade_label))
 
 
 def _bode_axes(mag, phase, band: tuple[float, float], magnitude_label: str, title: str) -> None:
     """The shared frequency axis of a magnitude-over-phase pair: limits, labels, decade ticks."""
-    from matplotlib.ticker import LogLocator, NullLocator
-
     mag.set_xlim(*band)
     phase.sharex(mag)
     mag.tick_params(labelbottom=False)
@@ -347,8 +365,7 @@ def _bode_axes(mag, phase, band: tuple[float, float], magnitude_label: str, titl
     phase.set_xlabel("frequency [Hz]")
     mag.set_title(title)
     for axis in (mag, phase):
-        axis.xaxis.set_major_locator(LogLocator(numticks=10))
-        axis.xaxis.set_minor_locator(NullLocator())
+        decade_ticks(axis)
 
 
 def _grid(count: int) -> tuple[int, int]:
@@ -357,21 +374,28 @@ def _grid(count: int) -> tuple[int, int]:
     return -(-count // columns), columns
 
 
-def bode_comparison(result, chosen: list[tuple[int, int]]):
-    """Magnitude over phase of each input-output pair (a grid of up to four), full (solid) and
-    reduced (dashed), from a decade below the first full-model mode to a decade above the last
-    kept mode (or the largest error), magnitudes down to DB_FLOOR below the peak."""
-    data = result.responses
+def _reduction_label(result) -> str:
+    return f"{result.label or result.method} ({result.order} states, H∞ error {formats.percent(result.hinf_error_relative)} %)"
+
+
+def bode_comparison(results, chosen: list[tuple[int, int]]):
+    """Magnitude over phase of each input-output pair (a grid of up to four): the full model
+    (solid) and every reduction of it (dashed, one colour each), from a decade below the first
+    full-model mode to a decade above the last kept mode or the largest error, magnitudes down
+    to DB_FLOOR below the peak."""
+    first = results[0]
+    data = first.responses
     hz = data["omega"] / (2 * np.pi)
-    full_modes, reduced_modes = result.natural_frequencies_hz("full"), result.natural_frequencies_hz("reduced")
-    features = [full_modes[0] if full_modes.size else None, reduced_modes[-1] if reduced_modes.size else None,
-                result.hinf_error_frequency_hz]
+    full_modes = first.natural_frequencies_hz("full")
+    features = [full_modes[0] if full_modes.size else None]
+    for result in results:
+        kept = result.natural_frequencies_hz("reduced")
+        features += [kept[-1] if kept.size else None, result.hinf_error_frequency_hz]
     lo, hi = _log_band(features, (float(hz[0]), float(hz[-1])))
-    inside = (hz >= lo) & (hz <= hi)
     grid_rows, columns = _grid(len(chosen))
     heights = [1.55 if columns > 1 else 2.1, 1.0 if columns > 1 else 1.5] * grid_rows
-    layout = Layout(heights, columns=columns, legend_rows=1, titled=tuple(range(0, len(heights), 2)),
-                    shared=False, tight=tuple(range(1, len(heights), 2)), wspace=0.85)
+    layout = Layout(heights, columns=columns, legend_rows=legend_rows(len(results) + 1, 1 if columns > 1 else 2),
+                    titled=tuple(range(0, len(heights), 2)), shared=False, tight=tuple(range(1, len(heights), 2)), wspace=0.85)
     rows = [row if columns > 1 else [row] for row in layout.axes]
     used = []
     for k in range(grid_rows * columns):
@@ -381,42 +405,50 @@ def bode_comparison(result, chosen: list[tuple[int, int]]):
             phase.remove()
             continue
         i, j = chosen[k]
-        curves = []
-        for key, colour, style, order in (("full", COLOURS["full"], "-", result.full_order), ("reduced", COLOURS["reduced"], "--", result.order)):
-            g = data[key][:, i, j]
+        curves, masks = [], []
+        lines = [(first, "full", COLOURS["full"], "-", f"full model ({first.full_order} states)", 1.4)]
+        lines += [(r, "reduced", colour, style, _reduction_label(r), 1.0)
+                  for r, colour, style in zip(results, MODE_COLOURS[1:] * 2, RUN_STYLES[1:] * 3)]
+        for result, key, colour, style, label, width in lines:
+            f = result.responses["omega"] / (2 * np.pi)
+            inside = (f >= lo) & (f <= hi)
+            g = result.responses[key][:, i, j]
             curves.append(_magnitude_db(g))
-            mag.semilogx(hz[inside], curves[-1][inside], style, color=colour, linewidth=1.0, label=f"{key} (order {order})")
-            phase.semilogx(hz[inside], np.degrees(np.unwrap(np.angle(g)))[inside], style, color=colour, linewidth=1.0)
-        if lo <= result.hinf_error_frequency_hz <= hi:
-            for axis in (mag, phase):
-                axis.axvline(result.hinf_error_frequency_hz, color=COLOURS["limit"], linewidth=0.7, linestyle=":",
-                             label="largest error" if axis is mag else None)
-        _floor_axis(mag, curves, inside)
-        _bode_axes(mag, phase, (lo, hi), "magnitude [dB]", _pair_label(result.full, i, j))
+            masks.append(inside)
+            mag.semilogx(f[inside], curves[-1][inside], style, color=colour, linewidth=width, label=label)
+            phase.semilogx(f[inside], np.degrees(np.unwrap(np.angle(g)))[inside], style, color=colour, linewidth=width)
+        peak = max(float(np.max(c[m])) for c, m in zip(curves, masks))
+        low = max(min(float(np.min(c[m])) for c, m in zip(curves, masks)), peak - DB_FLOOR)
+        mag.set_ylim(low - 0.05 * (peak - low) - 1, peak + 0.08 * (peak - low) + 1)
+        _bode_axes(mag, phase, (lo, hi), "magnitude [dB]", _pair_label(first.full, i, j))
         used.append(mag)
-    layout.legend(*_handles(used), columns=3)
+    layout.legend(*_handles(used), columns=1 if columns > 1 else 2)
     return layout.figure
 
 
-def step_comparison(result, chosen: list[tuple[int, int]]):
-    """Unit-step responses of each input-output pair (a grid of up to four), full and reduced."""
-    data = result.responses
+def step_comparison(results, chosen: list[tuple[int, int]]):
+    """Unit-step responses of each input-output pair (a grid of up to four): the full model and
+    every reduction of it, each on its own time grid."""
     grid_rows, columns = _grid(len(chosen))
-    layout = Layout([1.5] * grid_rows, columns=columns, legend_rows=1, titled=tuple(range(grid_rows)), shared=False, wspace=0.85)
+    layout = Layout([1.5] * grid_rows, columns=columns, legend_rows=legend_rows(len(results) + 1, 1 if columns > 1 else 2),
+                    titled=tuple(range(grid_rows)), shared=False, wspace=0.85)
     cells = [axis for row in layout.axes for axis in (row if columns > 1 else [row])]
+    longest = max(results, key=lambda r: float(r.responses["time"][-1]))
     for k, axis in enumerate(cells):
         if k >= len(chosen):
             axis.remove()
             continue
         i, j = chosen[k]
-        axis.plot(data["time"], data["step_full"][:, i, j], "-", color=COLOURS["full"], linewidth=1.0,
-                  label=f"full (order {result.full_order})")
-        axis.plot(data["time"], data["step_reduced"][:, i, j], "--", color=COLOURS["reduced"], linewidth=1.0,
-                  label=f"reduced (order {result.order})")
+        data = longest.responses
+        axis.plot(data["time"], data["step_full"][:, i, j], "-", color=COLOURS["full"], linewidth=1.4,
+                  label=f"full model ({longest.full_order} states)")
+        for result, colour, style in zip(results, MODE_COLOURS[1:] * 2, RUN_STYLES[1:] * 3):
+            axis.plot(result.responses["time"], result.responses["step_reduced"][:, i, j], style, color=colour, linewidth=1.0,
+                      label=_reduction_label(result))
         axis.set_ylabel("step response")
         axis.set_xlabel("time [s]")
-        axis.set_title(_pair_label(result.full, i, j) + ", unit step")
-    layout.legend(*_handles(cells[:len(chosen)]), columns=2)
+        axis.set_title(_pair_label(longest.full, i, j) + ", unit step")
+    layout.legend(*_handles(cells[:len(chosen)]), columns=1 if columns > 1 else 2)
     return layout.figure
 
 
@@ -567,7 +599,8 @@ def comparison_signal(comparison, signal, detail: float = 0.5):
     start = max(float(signal.time[0]), worst - detail / 2)
     stop = min(float(signal.time[-1]), start + detail)
     inside = (signal.time >= start) & (signal.time <= stop)
-    bottom.plot(signal.time[inside], signal.measured[inside], marker=".", markersize=2, **measured_style)
+    few = int(np.sum(inside)) <= DETAIL_MARKERS  # each sample a dot while they can be told apart
+    bottom.plot(signal.time[inside], signal.measured[inside], marker="." if few else None, markersize=2, **measured_style)
     bottom.plot(signal.time[inside], signal.simulated[inside], **simulated_style)
     bottom.set_ylabel(f"{signal.name} [{signal.unit}]")
     bottom.set_xlabel("time [s]")

@@ -356,15 +356,36 @@ def build_figures(case_result) -> dict[str, list[str]]:
                 add(f"tube_{name}", fig.tube_plot(signal))
     reductions = results.get("reduce")
     if reductions is not None:
-        for index, result in enumerate(reductions.results):
-            if result.hankel_singular_values is not None and len(result.hankel_singular_values):
-                add(f"reduce{index}_hsv", fig.hankel_values(result))
-            if result.responses is not None:
-                chosen, _ = fig.pairs(result.full)
-                add(f"reduce{index}_bode", fig.bode_comparison(result, chosen))
-                if "time" in result.responses:
-                    add(f"reduce{index}_step", fig.step_comparison(result, chosen))
+        # one figure of each kind for all reductions of the model: they share the full model, and
+        # a reader compares them (an HSV, a Bode and a step figure per reduction were 40 axes
+        # and half of `mechsim run` of the 5M4S case)
+        balanced = [r for r in reductions.results if r.hankel_singular_values is not None and len(r.hankel_singular_values)]
+        for group in _same_values(balanced):
+            add("reduce_hsv", fig.hankel_values(group))
+        with_responses = [r for r in reductions.results if r.responses is not None]
+        if with_responses:
+            chosen, _ = fig.pairs(with_responses[0].full)
+            add("reduce_bode", fig.bode_comparison(with_responses, chosen))
+            with_steps = [r for r in with_responses if "time" in r.responses]
+            if with_steps:
+                add("reduce_step", fig.step_comparison(with_steps, chosen))
     return out
+
+
+def _same_values(results) -> list[list]:
+    """Balanced reductions grouped by identical Hankel singular values (those of one full model)."""
+    import numpy as np
+
+    groups: list[list] = []
+    for result in results:
+        for group in groups:
+            values = group[0].hankel_singular_values
+            if values.shape == result.hankel_singular_values.shape and np.array_equal(values, result.hankel_singular_values):
+                group.append(result)
+                break
+        else:
+            groups.append([result])
+    return groups
 
 
 _INLINE_SVG = re.compile(r"<svg\b.*?</svg>", re.S)
