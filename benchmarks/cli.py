@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -64,13 +65,26 @@ def chain_yaml(n: int, seed: int = 1) -> str:
     return "\n".join(lines)
 
 
+CPU: dict[tuple, float] = {}  # command -> best CPU seconds (user + system) of its process
+
+
 def timed(command: list[str], cwd: Path = ROOT, ok=(0, 1)) -> float:
+    """Wall seconds of one run of ``command``; its CPU seconds are kept in CPU (best of runs)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
     elapsed = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode not in ok:
         raise SystemExit(f"{' '.join(map(str, command))} failed ({done.returncode}):\n{done.stderr[-3000:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    key = tuple(map(str, command))
+    CPU[key] = min(CPU.get(key, float("inf")), cpu)
     return elapsed
+
+
+def cpu(command: list[str]) -> float:
+    return CPU[tuple(map(str, command))]
 
 
 def mechsim(*args) -> list[str]:
@@ -78,23 +92,27 @@ def mechsim(*args) -> list[str]:
 
 
 def run_cases(stems: list[str], repeat: int, work: Path, pdf: bool) -> None:
-    print(f"mechsim run, best of {repeat}: whole command (fresh process) against its analyses (same process)")
-    print(f"{'case':<22} {'analyses':>9} {'--no-pdf':>9} {'ratio':>6} {'budget':>7}  {'with PDF':>9} {'PDF adds':>9}  verdict")
+    print(f"mechsim run, best of {repeat}: whole command (fresh process) against its analyses (same process);")
+    print("wall seconds, and in brackets the command's CPU seconds (user + system), which a loaded machine inflates less")
+    print(f"{'case':<22} {'analyses':>9} {'--no-pdf':>17} {'ratio':>6} {'budget':>7}  {'with PDF':>17} {'PDF adds':>9}  verdict")
     for stem in stems:
         out = work / stem
         best, analyses = float("inf"), float("inf")
+        command = mechsim("run", CASES / f"{stem}.yaml", "-o", out, "--no-pdf")
         for _ in range(repeat):
-            best = min(best, timed(mechsim("run", CASES / f"{stem}.yaml", "-o", out, "--no-pdf")))
+            best = min(best, timed(command))
             summary = json.loads((out / "summary.json").read_text())
             analyses = min(analyses, sum(summary["wall_time_s"].values()))
         budget = 2 * analyses + 1.0
         verdict = "ok" if best <= budget else "OVER"
-        with_pdf = float("nan")
+        with_pdf, pdf_cpu = float("nan"), float("nan")
         if pdf:
-            with_pdf = min(timed(mechsim("run", CASES / f"{stem}.yaml", "-o", out)) for _ in range(repeat))
+            command_pdf = mechsim("run", CASES / f"{stem}.yaml", "-o", out)
+            with_pdf = min(timed(command_pdf) for _ in range(repeat))
+            pdf_cpu = cpu(command_pdf)
             verdict += ", PDF ok" if with_pdf - best <= 3.0 else ", PDF OVER"
-        print(f"{stem:<22} {analyses:8.2f}s {best:8.2f}s {best / analyses if analyses else float('inf'):6.2f} {budget:6.2f}s  "
-              f"{with_pdf:8.2f}s {with_pdf - best:8.2f}s  {verdict}")
+        print(f"{stem:<22} {analyses:8.2f}s {best:7.2f}s ({cpu(command):5.2f}s) {best / analyses if analyses else float('inf'):6.2f} "
+              f"{budget:6.2f}s  {with_pdf:7.2f}s ({pdf_cpu:5.2f}s) {with_pdf - best:8.2f}s  {verdict}")
     print("  target: --no-pdf <= 2 x analyses + 1 s (budget column); the PDF adds <= 3 s")
 
 
@@ -107,7 +125,8 @@ def chains(repeat: int, work: Path) -> None:
     noop = min(timed(mechsim("--version"), ok=(0,)) for _ in range(repeat))
     print(f"\nmechsim validate of a generated chain, best of {repeat} (mechsim --version alone: {noop:.2f} s)")
     for n, seconds in validate.items():
-        print(f"  {n:>6} bodies: {seconds:6.2f} s" + ("   (target <= 2 s)" if n == 20000 else ""))
+        print(f"  {n:>6} bodies: {seconds:6.2f} s wall ({cpu(mechsim('validate', files[n])):5.2f} s CPU)"
+              + ("   (target <= 2 s)" if n == 20000 else ""))
     print(f"  ratio 20,000 / 2,000 bodies: {validate[20000] / validate[2000]:.1f} "
           f"(above --version: {(validate[20000] - noop) / max(validate[2000] - noop, 1e-9):.1f}; linear work gives about 10)")
 
@@ -116,8 +135,9 @@ def chains(repeat: int, work: Path) -> None:
     bare = min(timed([sys.executable, str(script), "2000", "1"], ok=(0,)) for _ in range(repeat))
     modal = min(timed(mechsim("modal", files[2000]), ok=(0,)) for _ in range(repeat))
     print(f"\nmechsim modal of the 2,000-body chain against a bare dense eigh script, best of {repeat}")
-    print(f"  bare script (numpy + scipy.linalg.eigh(K, M), every mode): {bare:6.2f} s")
-    print(f"  mechsim modal chain2000.yaml:                              {modal:6.2f} s")
+    print(f"  bare script (numpy + scipy.linalg.eigh(K, M), every mode): {bare:6.2f} s wall "
+          f"({cpu([sys.executable, str(script), '2000', '1']):5.2f} s CPU)")
+    print(f"  mechsim modal chain2000.yaml:                              {modal:6.2f} s wall ({cpu(mechsim('modal', files[2000])):5.2f} s CPU)")
     print(f"  ratio mechsim / bare script: {modal / bare:.2f}   (target <= 1.2)")
 
 

@@ -74,15 +74,19 @@ class Layout:
     """A figure of axes stacked in rows (and columns) with fixed margins in inches.
 
     ``rows``: the height of each row's axes [in]; ``titled``: rows whose axes have a title above
-    them; ``legend_rows``: rows of the legend band at the top of the figure.
+    them; ``legend``: the labels of the legend band at the top of the figure (its rows and
+    columns follow from their widths).
     """
 
-    def __init__(self, rows: list[float], *, titled: tuple[int, ...] = (), legend_rows: int = 0, columns: int = 1,
+    def __init__(self, rows: list[float], *, titled: tuple[int, ...] = (), legend: list[str] = (), columns: int = 1,
                  width: float = WIDTH, right: float = RIGHT, shared: bool = True, wspace: float = 0.9,
-                 tight: tuple[int, ...] | None = None):
+                 tight: tuple[int, ...] | None = None, legend_columns: int = 3):
         from matplotlib.figure import Figure
 
         _setup()
+        # the legend band: as many columns (at most legend_columns) as the labels' widths allow
+        self.legend_columns = _legend_columns(list(legend), (width - LEFT - 0.1) * 72, legend_columns) if legend else 1
+        legend_rows = -(-len(legend) // self.legend_columns) if legend else 0
         # a tight row shares the x axis with the row above (no tick labels between them)
         tight = tuple(range(1, len(rows))) if tight is None and shared else (tight or ())
         gaps = [(GAP if i in tight else 0.55) + (TITLE if i in titled else 0.0) for i in range(1, len(rows))]
@@ -107,17 +111,32 @@ class Layout:
             y -= h
         self.axes_width = column_width
 
-    def legend(self, handles, labels, columns: int = 2) -> None:
-        """The legend band above the axes (one row per ``columns`` entries)."""
+    def legend(self, handles, labels) -> None:
+        """The legend band above the axes, in the columns chosen for the labels given at creation."""
         if not handles:
             return
-        self.figure.legend(handles, labels, loc="upper left", ncols=columns, frameon=False,
+        self.figure.legend(handles, labels, loc="upper left", ncols=self.legend_columns, frameon=False,
                            bbox_to_anchor=(LEFT / self.width, 1 - 0.04 / self.height), borderaxespad=0.0,
                            handlelength=2.2, columnspacing=1.2)
 
 
-def legend_rows(count: int, columns: int = 2) -> int:
-    return -(-count // columns) if count else 0
+LEGEND_SIZE = 7.5  # pt (rcParams legend.fontsize)
+
+
+def _legend_columns(labels: list[str], available_pt: float, most: int) -> int:
+    """The most columns (up to ``most``) in which the legend entries fit ``available_pt``;
+    matplotlib fills the columns top to bottom. Widths from the font's metrics."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import text_to_path
+
+    font = FontProperties(size=LEGEND_SIZE)
+    entry = [text_to_path.get_text_width_height_descent(label, font, ismath=False)[0] + 3.0 * LEGEND_SIZE for label in labels]
+    for columns in range(min(most, len(labels)), 1, -1):
+        per_column = -(-len(labels) // columns)
+        widths = [max(entry[c * per_column:(c + 1) * per_column], default=0.0) for c in range(columns)]
+        if sum(widths) + 1.2 * LEGEND_SIZE * (columns - 1) <= available_pt:
+            return columns
+    return 1
 
 
 def to_svg(figure) -> str:
@@ -179,13 +198,13 @@ def mode_shapes(modal, max_modes: int = 6):
     flexible = [m for m in modal.modes if not m.rigid_body][:max_modes]
     rigid = [m for m in modal.modes if m.rigid_body][:2]
     shown = rigid + flexible
-    layout = Layout([2.6], legend_rows=legend_rows(len(shown), 3), titled=(0,))
+    labels = [f"mode {mode.number}: " + ("rigid body" if mode.rigid_body else f"{formats.hz(mode.frequency_hz)} Hz") for mode in shown]
+    layout = Layout([2.6], legend=labels, titled=(0,))
     axis = layout.axes[0]
     x = np.arange(len(modal.dof_names))
     dense = len(x) > MAX_LABELLED_DOFS
-    for colour, mode in zip(MODE_COLOURS * 2, shown):
+    for colour, mode, label in zip(MODE_COLOURS * 2, shown, labels):
         peak = np.max(np.abs(mode.shape)) or 1.0
-        label = f"mode {mode.number}: " + ("rigid body" if mode.rigid_body else f"{formats.hz(mode.frequency_hz)} Hz")
         axis.plot(x, mode.shape / peak, marker=None if dense else "o", markersize=4, color=colour, label=label,
                   linestyle="--" if mode.rigid_body else "-", linewidth=1.1)
     axis.axhline(0.0, color="black", linewidth=0.6)
@@ -198,17 +217,17 @@ def mode_shapes(modal, max_modes: int = 6):
     axis.set_ylim(-1.15, 1.15)
     axis.set_title("Undamped mode shapes, each scaled to a peak of 1" if not modal.damped_method or modal.rigid_body_modes
                    else "Mode shapes, each scaled to a peak of 1")
-    layout.legend(*_handles([axis]), columns=3)
+    layout.legend(*_handles([axis]))
     return layout.figure
 
 
 # ------------------------------------------------------------------------------- simulation
-def _panel(axis, runs, names, ylabel, columns):
+def _panel(axis, runs, names, ylabel, columns, colours: dict[str, str]):
     for style, run in zip(RUN_STYLES * 4, runs):
-        for colour, name in zip(MODE_COLOURS * 2, names):
+        for name in names:
             if name in run.signals:
-                label = name if len(runs) == 1 else f"{name} ({run.name})"
-                axis.plot(*envelope(run.time, run.signals[name].values, columns), style, color=colour, linewidth=1.0, label=label)
+                colour = colours.setdefault(name, MODE_COLOURS[len(colours) % len(MODE_COLOURS)])
+                axis.plot(*envelope(run.time, run.signals[name].values, columns), style, color=colour, linewidth=1.0)
     axis.set_ylabel(ylabel)
 
 
@@ -217,21 +236,31 @@ PANELS_PER_FIGURE = 4
 
 def time_histories(runs, panels) -> list:
     """Stacked time histories sharing the time axis, at most PANELS_PER_FIGURE panels a figure;
-    ``panels`` = [(signal names, y label), ...]."""
+    ``panels`` = [(signal names, y label), ...]. One colour per signal, one line style per run:
+    the legend names each signal once and each run once."""
+    from matplotlib.lines import Line2D
+
     panels = [(names, label) for names, label in panels if any(n in r.signals for r in runs for n in names)]
     out = []
-    for start in range(0, len(panels), PANELS_PER_FIGURE):
-        chunk = panels[start:start + PANELS_PER_FIGURE]
-        entries = sum(1 for names, _ in chunk for n in names for r in runs if n in r.signals)
-        layout = Layout([1.55] * len(chunk), legend_rows=legend_rows(entries, 3))
+    count = -(-len(panels) // PANELS_PER_FIGURE)
+    per_figure = -(-len(panels) // count) if panels else 1  # 5 panels: 3 + 2, not 4 + 1
+    for start in range(0, len(panels), per_figure):
+        chunk = panels[start:start + per_figure]
+        signals = list(dict.fromkeys(n for names, _ in chunk for n in names if any(n in r.signals for r in runs)))
+        labels = signals + ([f"run {r.name}" for r in runs] if len(runs) > 1 else [])
+        layout = Layout([1.55] * len(chunk), legend=labels)
         axes = layout.axes
+        colours = {name: MODE_COLOURS[i % len(MODE_COLOURS)] for i, name in enumerate(signals)}
         for axis, (names, label) in zip(axes, chunk):
-            _panel(axis, runs, names, label, _columns(layout))
+            _panel(axis, runs, names, label, _columns(layout), colours)
             if axis is not axes[-1]:
                 axis.sharex(axes[-1])
                 axis.tick_params(labelbottom=False)
         axes[-1].set_xlabel("time [s]")
-        layout.legend(*_handles(axes), columns=3)
+        handles = [Line2D([], [], color=colours[name], linewidth=1.0) for name in signals]
+        if len(runs) > 1:
+            handles += [Line2D([], [], color="black", linestyle=style, linewidth=1.0) for style, _ in zip(RUN_STYLES * 4, runs)]
+        layout.legend(handles, labels)
         out.append(layout.figure)
     return out
 
@@ -266,8 +295,8 @@ def simulation_panels(run) -> list[tuple[list[str], str]]:
 
 
 def torque_speed_curves(curves):
-    entries = len(curves.voltages) * len(curves.speed_by_model)
-    layout = Layout([3.0], legend_rows=legend_rows(entries, 3), titled=(0,))
+    labels = [f"{formats.num(voltage)} V, {model.replace('_', ' ')}" for voltage in curves.voltages for model in curves.speed_by_model]
+    layout = Layout([3.0], legend=labels, titled=(0,))
     axis = layout.axes[0]
     styles = {model: style for model, style in zip(curves.speed_by_model, RUN_STYLES)}
     for colour, (index, voltage) in zip(MODE_COLOURS, enumerate(curves.voltages)):
@@ -278,7 +307,7 @@ def torque_speed_curves(curves):
     axis.set_ylabel("speed [rpm]")
     axis.set_ylim(bottom=0)
     axis.set_title("Static torque-speed characteristic")
-    layout.legend(*_handles([axis]), columns=3)
+    layout.legend(*_handles([axis]))
     return layout.figure
 
 
@@ -300,21 +329,21 @@ def hankel_values(results):
     """Hankel singular values of the full model (the same for every balanced reduction of it)
     with each reduction's cut, its a-priori bound and its measured H∞ error."""
     hsv = results[0].hankel_singular_values
-    layout = Layout([2.4], legend_rows=legend_rows(len(results) + 1, 2), titled=(0,))
+    labels = ["Hankel singular values"] + [f"{result.label}: cut after {result.cut}, bound 2·Σ tail {formats.num(result.error_bound, 4)}, "
+                                           f"H∞ error {formats.num(result.hinf_error, 4)}" for result in results]
+    layout = Layout([2.4], legend=labels, titled=(0,), legend_columns=2)
     axis = layout.axes[0]
     index = np.arange(1, len(hsv) + 1)
     floor = max(hsv.max() * 1e-17, 1e-300)
     axis.bar(index, np.maximum(hsv, floor), color="#9fb3c8", label="Hankel singular values")
-    for colour, style, result in zip(MODE_COLOURS[1:] * 2, RUN_STYLES[1:] * 3, results):
-        axis.axvline(result.cut + 0.5, color=colour, linestyle=style, linewidth=1.2,
-                     label=f"{result.label}: cut after {result.cut}, bound 2·Σ tail {formats.num(result.error_bound, 4)}, "
-                           f"H∞ error {formats.num(result.hinf_error, 4)}")
+    for colour, style, result, label in zip(MODE_COLOURS[1:] * 2, RUN_STYLES[1:] * 3, results, labels[1:]):
+        axis.axvline(result.cut + 0.5, color=colour, linestyle=style, linewidth=1.2, label=label)
     axis.set_yscale("log")
     decade_ticks(axis, "y")
     axis.set_xlabel("index (stable part)")
     axis.set_ylabel("Hankel singular value [-]")
     axis.set_title("Hankel singular values of the full model and where each balanced reduction cuts")
-    layout.legend(*_handles([axis]), columns=1 if len(results) > 1 else 2)
+    layout.legend(*_handles([axis]))
     return layout.figure
 
 
@@ -394,7 +423,8 @@ def bode_comparison(results, chosen: list[tuple[int, int]]):
     lo, hi = _log_band(features, (float(hz[0]), float(hz[-1])))
     grid_rows, columns = _grid(len(chosen))
     heights = [1.55 if columns > 1 else 2.1, 1.0 if columns > 1 else 1.5] * grid_rows
-    layout = Layout(heights, columns=columns, legend_rows=legend_rows(len(results) + 1, 1 if columns > 1 else 2),
+    labels = [f"full model ({first.full_order} states)"] + [_reduction_label(r) for r in results]
+    layout = Layout(heights, columns=columns, legend=labels, legend_columns=2,
                     titled=tuple(range(0, len(heights), 2)), shared=False, tight=tuple(range(1, len(heights), 2)), wspace=0.85)
     rows = [row if columns > 1 else [row] for row in layout.axes]
     used = []
@@ -422,7 +452,7 @@ def bode_comparison(results, chosen: list[tuple[int, int]]):
         mag.set_ylim(low - 0.05 * (peak - low) - 1, peak + 0.08 * (peak - low) + 1)
         _bode_axes(mag, phase, (lo, hi), "magnitude [dB]", _pair_label(first.full, i, j))
         used.append(mag)
-    layout.legend(*_handles(used), columns=1 if columns > 1 else 2)
+    layout.legend(*_handles(used))
     return layout.figure
 
 
@@ -430,10 +460,11 @@ def step_comparison(results, chosen: list[tuple[int, int]]):
     """Unit-step responses of each input-output pair (a grid of up to four): the full model and
     every reduction of it, each on its own time grid."""
     grid_rows, columns = _grid(len(chosen))
-    layout = Layout([1.5] * grid_rows, columns=columns, legend_rows=legend_rows(len(results) + 1, 1 if columns > 1 else 2),
+    longest = max(results, key=lambda r: float(r.responses["time"][-1]))
+    labels = [f"full model ({longest.full_order} states)"] + [_reduction_label(r) for r in results]
+    layout = Layout([1.5] * grid_rows, columns=columns, legend=labels, legend_columns=2,
                     titled=tuple(range(grid_rows)), shared=False, wspace=0.85)
     cells = [axis for row in layout.axes for axis in (row if columns > 1 else [row])]
-    longest = max(results, key=lambda r: float(r.responses["time"][-1]))
     for k, axis in enumerate(cells):
         if k >= len(chosen):
             axis.remove()
@@ -448,7 +479,7 @@ def step_comparison(results, chosen: list[tuple[int, int]]):
         axis.set_ylabel("step response")
         axis.set_xlabel("time [s]")
         axis.set_title(_pair_label(longest.full, i, j) + ", unit step")
-    layout.legend(*_handles(cells[:len(chosen)]), columns=1 if columns > 1 else 2)
+    layout.legend(*_handles(cells[:len(chosen)]))
     return layout.figure
 
 
@@ -476,7 +507,7 @@ def loop_bode(loops: dict, name: str, first_mode_hz: float | None = None):
         features += [formats.rad_s_to_hz(v) for v in (a.margins.crossover_rad_s, a.margins.phase_crossover_rad_s, a.bandwidth_rad_s)]
     hz = chosen[0][1].omega / (2 * np.pi)
     lo, hi = _log_band(features, (float(hz[0]), float(hz[-1])))
-    layout = Layout([2.1, 1.6], legend_rows=len(chosen), titled=(0,))
+    layout = Layout([2.1, 1.6], legend=[margin_label(label, a) for label, a in chosen], titled=(0,), legend_columns=1)
     mag, phase = layout.axes
     curves = []
     for (label, analysis), colour, style in zip(chosen, MODE_COLOURS, RUN_STYLES):
@@ -499,15 +530,14 @@ def loop_bode(loops: dict, name: str, first_mode_hz: float | None = None):
     phase.axhline(-180, color="black", linewidth=0.6)
     _bode_axes(mag, phase, (lo, hi), "open-loop gain [dB]",
                f"{name} loop, open at the {'speed controller output' if name == 'speed' else 'speed set-point'}")
-    layout.legend(*_handles([mag]), columns=1)
+    layout.legend(*_handles([mag]))
     return layout.figure
 
 
 def nichols(loops: dict):
     """Nichols charts (open-loop gain vs phase) with closed-loop M contours, as SICOMAT shows them."""
     names = loop_names(loops)
-    entries = len(loops)
-    layout = Layout([2.9], columns=len(names), legend_rows=legend_rows(entries, 2), titled=(0,), wspace=0.9)
+    layout = Layout([2.9], columns=len(names), legend=list(loops), titled=(0,), wspace=0.9, legend_columns=2)
     axes = layout.axes[0] if len(names) > 1 else [layout.axes[0]]
     phase_grid = np.linspace(-360, 0, 181)
     gain_grid = np.linspace(-40, 40, 161)
@@ -531,7 +561,7 @@ def nichols(loops: dict):
         axis.set_xlabel("open-loop phase [deg]")
         axis.set_ylabel("open-loop gain [dB]")
         axis.set_title(f"{name} loop, Nichols chart")
-    layout.legend(*_handles(axes), columns=2)
+    layout.legend(*_handles(axes))
     return layout.figure
 
 
@@ -551,8 +581,8 @@ def step_label(label: str, analysis) -> str:
 
 def loop_steps(loops: dict):
     names = loop_names(loops)
-    entries = len(loops)
-    layout = Layout([1.7] * len(names), legend_rows=entries, titled=tuple(range(len(names))), shared=False)
+    layout = Layout([1.7] * len(names), legend=[step_label(label, a) for label, a in loops.items()], titled=tuple(range(len(names))),
+                    shared=False, legend_columns=1)
     axes = layout.axes if len(names) > 1 else [layout.axes[0]]
     for axis, name in zip(axes, names):
         chosen = [(label, a) for label, a in loops.items() if a.name == name]
@@ -571,7 +601,7 @@ def loop_steps(loops: dict):
         axis.set_ylabel(f"{name} [per unit step]")
         axis.set_title(f"closed {name} loop, unit step of its set-point")
     axes[-1].set_xlabel("time [s]")
-    layout.legend(*_handles(axes), columns=1)
+    layout.legend(*_handles(axes))
     return layout.figure
 
 
@@ -579,7 +609,7 @@ def loop_steps(loops: dict):
 def comparison_signal(comparison, signal, detail: float = 0.5):
     """Measured and simulated signal overlaid (top), their residual (middle) and a detail of
     ``detail`` seconds around the largest error (bottom), where the full record hides it."""
-    layout = Layout([1.9, 1.0, 1.45], legend_rows=1, titled=(0, 2), shared=False)
+    layout = Layout([1.9, 1.0, 1.45], legend=["measured", f"simulated ({comparison.run})"], titled=(0, 2), shared=False)
     top, middle, bottom = layout.axes
     columns = _columns(layout)
     measured_style = {"color": COLOURS["measured"], "linewidth": 1.1, "label": "measured"}
@@ -606,7 +636,7 @@ def comparison_signal(comparison, signal, detail: float = 0.5):
     bottom.set_xlabel("time [s]")
     bottom.set_title(f"detail around the largest error (t = {formats.seconds(worst)} s)")
     top.axvspan(start, stop, color=COLOURS["reference"], alpha=0.15, linewidth=0)
-    layout.legend(*_handles([top]), columns=2)
+    layout.legend(*_handles([top]))
     return layout.figure
 
 
@@ -615,7 +645,8 @@ def tube_plot(signal):
     is often far narrower than the signal's range): edges minus measured, simulated minus measured,
     samples outside the tube marked."""
     outside = (signal.simulated < signal.tube_lower) | (signal.simulated > signal.tube_upper)
-    layout = Layout([2.2], legend_rows=1, titled=(0,))
+    labels = ["tube", "simulated − measured"] + ([f"outside ({formats.percent(np.mean(outside))} %)"] if np.any(outside) else [])
+    layout = Layout([2.2], legend=labels, titled=(0,))
     axis = layout.axes[0]
     columns = _columns(layout)
     lower = signal.tube_lower - signal.measured
@@ -626,9 +657,9 @@ def tube_plot(signal):
     axis.plot(*envelope(signal.time, -signal.residual, columns), color=COLOURS["simulated"], linewidth=0.9, label="simulated − measured")
     if np.any(outside):
         axis.plot(signal.time[outside], -signal.residual[outside], "x", color=COLOURS["limit"], markersize=3,
-                  label=f"outside ({formats.percent(np.mean(outside))} %)")
+                  label=labels[2])
     axis.set_xlabel("time [s]")
     axis.set_ylabel(f"{signal.name} − measured [{signal.unit}]")
     axis.set_title(f"{signal.name}: tolerance tube")
-    layout.legend(*_handles([axis]), columns=3)
+    layout.legend(*_handles([axis]))
     return layout.figure

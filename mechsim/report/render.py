@@ -184,6 +184,35 @@ def target_text(targets: dict) -> str:
     return "; ".join(parts)
 
 
+#: how each acceptance metric is shown: fractions in % (as the case file writes the limits),
+#: fit already in %, RMSE and errors in the signal's unit
+_CHECK_FORMATS = {"relative_error": "percent", "nrmse": "percent", "tube_outside_fraction": "percent",
+                  "fit_percent": "percent_value", "correlation": "plain", "rmse": "unit", "max_abs_error": "unit"}
+
+
+def check_rows(comparison) -> list[dict]:
+    """The acceptance checks as table rows: value and limit in the metric's format and unit."""
+    from . import formats as f
+
+    rows = []
+    for check in comparison.checks:
+        unit = comparison.signals[check.signal].unit
+        kind = _CHECK_FORMATS.get(check.metric, "plain")
+
+        def show(value) -> str:
+            if kind == "percent":
+                return f"{f.percent(value, 5)} %"
+            if kind == "percent_value":
+                return f"{f.num(value)} %"
+            if kind == "unit":
+                return f"{f.num(value)} {unit}"
+            return f.num(value)
+
+        rows.append({"signal": check.signal, "metric": check.metric.replace("_", " ").replace(" percent", ""),
+                     "value": show(check.value), "limit": ("≤ " if check.upper else "≥ ") + show(check.limit), "passed": check.passed})
+    return rows
+
+
 def summary_items(case_result) -> list[dict]:
     """The report's opening summary: per analysis, its key numbers as (label, text) rows and
     what it concluded -- every number read from the result objects, formatted by ``formats``."""
@@ -289,7 +318,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         reproducible=bool(os.environ.get("SOURCE_DATE_EPOCH")),
         parameters=parameter_rows(case),
         summary=summary_items(case_result),
-        checks=comparison.checks if comparison is not None else (),
+        checks=check_rows(comparison) if comparison is not None else (),
         modal=modal,
         simulation=case_result.results.get("simulate"),
         reductions=case_result.results.get("reduce"),
