@@ -14,7 +14,8 @@ Plot ranges come from the content: Bode diagrams span a decade below the lowest 
 mode, crossover) to a decade above the highest (bandwidth, phase crossover, last kept mode),
 magnitudes are shown down to :data:`DB_FLOOR` below the peak, closed-loop steps over a few
 settling times. Dense traces are reduced to the first, last, smallest and largest sample of each
-pixel column (:func:`envelope`), which draws the same picture at :data:`PIXELS_PER_INCH`.
+pixel column (:func:`envelope`), which draws the same picture to within one pixel at
+:data:`PIXELS_PER_INCH`.
 """
 
 from __future__ import annotations
@@ -153,9 +154,11 @@ def envelope(x: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np
     equal columns of the x range, in their order (M4 aggregation: Jugel, Jerzak, Hackenbroich,
     Markl, "M4: a visualization-oriented time series data aggregation", PVLDB 7(10), 2014).
 
-    A line drawn through these points covers exactly the pixels the full line covers when the
-    axis is ``columns`` pixels wide, every peak included. ``x`` must be increasing; traces with
-    NaN or too few samples to gain are returned as they are.
+    Every extreme of every column is kept, so no peak is lost; drawn on an axis ``columns``
+    pixels wide, the reduced line lies within one pixel of the full one everywhere (Agg without
+    antialiasing, 40,000 samples: 5-10 % of the line's pixels move, none by more than one pixel;
+    tests/test_report_content.py). ``x`` must be increasing; traces with NaN or too few samples
+    to gain are returned as they are.
     """
     n = y.size
     if n <= 4 * columns or n < 2 or not np.all(np.isfinite(y)):

@@ -199,17 +199,20 @@ def check_rows(comparison) -> list[dict]:
         unit = comparison.signals[check.signal].unit
         kind = _CHECK_FORMATS.get(check.metric, "plain")
 
-        def show(value) -> str:
+        def show(value, given: bool) -> str:
+            # a measured value in its quantity's format (as in the metrics table); a limit as the
+            # case file gives it, like the parameters (no trailing zeros)
             if kind == "percent":
-                return f"{f.percent(value, 5)} %"
+                return f"{f.num(100 * value, 4) if given else f.percent(value, 4)} %"
             if kind == "percent_value":
-                return f"{f.num(value)} %"
+                return f"{f.num(value, 4)} %"
             if kind == "unit":
-                return f"{f.num(value)} {unit}"
-            return f.num(value)
+                return f"{f.num(value, 4)} {unit}"
+            return f.num(value, 6)
 
         rows.append({"signal": check.signal, "metric": check.metric.replace("_", " ").replace(" percent", ""),
-                     "value": show(check.value), "limit": ("≤ " if check.upper else "≥ ") + show(check.limit), "passed": check.passed})
+                     "value": show(check.value, False), "limit": ("≤ " if check.upper else "≥ ") + show(check.limit, True),
+                     "passed": check.passed})
     return rows
 
 
