@@ -186,3 +186,23 @@ def test_modal_truncation_lists_kept_modes_numbered_in_ascending_frequency(bundl
     assert [m["mode"] for m in modal.kept_modes] == list(range(1, len(modal.kept_modes) + 1))
     frequencies = [m["frequency_hz"] for m in modal.kept_modes]
     assert frequencies == sorted(frequencies) and len(frequencies) * 2 >= modal.order - 1
+
+
+@pytest.mark.parametrize("labels", [
+    ["short", "also short", "a third"],
+    [f"position_reference of run number {i} (a long descriptive run name)" for i in range(4)],
+    ["one label far longer than the figure is wide: " + "word " * 40],
+])
+def test_legends_stay_inside_the_figure(labels):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    layout = fig.Layout([1.5], legend=labels)
+    lines = [layout.axes[0].plot([0, 1], [0, k], label=label)[0] for k, label in enumerate(labels)]
+    layout.legend(lines, labels)
+    canvas = FigureCanvasAgg(layout.figure)
+    canvas.draw()
+    box = layout.figure.legends[0].get_window_extent(canvas.get_renderer())
+    axes = layout.axes[0].get_window_extent(canvas.get_renderer())
+    width, height = canvas.get_width_height()
+    assert 0 <= box.x0 and box.x1 <= width and box.y1 <= height  # nothing cut at the figure's edge
+    assert box.y0 >= axes.y1  # the band is above the axes, not on the data

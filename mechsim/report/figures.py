@@ -85,9 +85,13 @@ class Layout:
         from matplotlib.figure import Figure
 
         _setup()
-        # the legend band: as many columns (at most legend_columns) as the labels' widths allow
-        self.legend_columns = _legend_columns(list(legend), (width - LEFT - 0.1) * 72, legend_columns) if legend else 1
-        legend_rows = -(-len(legend) // self.legend_columns) if legend else 0
+        # the legend band: as many columns (at most legend_columns) as the labels' widths allow;
+        # in one column, a label wider than the figure is wrapped onto more lines
+        available = (width - LEFT - 0.1) * 72
+        self.legend_columns = _legend_columns(list(legend), available, legend_columns) if legend else 1
+        self.wrapped = {label: _wrap(label, available) for label in legend} if self.legend_columns == 1 else {}
+        legend_rows = (sum(text.count("\n") + 1 for text in self.wrapped.values()) if self.wrapped
+                       else -(-len(legend) // self.legend_columns) if legend else 0)
         # a tight row shares the x axis with the row above (no tick labels between them)
         tight = tuple(range(1, len(rows))) if tight is None and shared else (tight or ())
         gaps = [(GAP if i in tight else 0.55) + (TITLE if i in titled else 0.0) for i in range(1, len(rows))]
@@ -116,6 +120,7 @@ class Layout:
         """The legend band above the axes, in the columns chosen for the labels given at creation."""
         if not handles:
             return
+        labels = [self.wrapped.get(label, label) for label in labels]
         self.figure.legend(handles, labels, loc="upper left", ncols=self.legend_columns, frameon=False,
                            bbox_to_anchor=(LEFT / self.width, 1 - 0.04 / self.height), borderaxespad=0.0,
                            handlelength=2.2, columnspacing=1.2)
@@ -124,14 +129,30 @@ class Layout:
 LEGEND_SIZE = 7.5  # pt (rcParams legend.fontsize)
 
 
-def _legend_columns(labels: list[str], available_pt: float, most: int) -> int:
-    """The most columns (up to ``most``) in which the legend entries fit ``available_pt``;
-    matplotlib fills the columns top to bottom. Widths from the font's metrics."""
+def _text_width(text: str) -> float:
+    """Width of a legend label [pt], from the font's metrics."""
     from matplotlib.font_manager import FontProperties
     from matplotlib.textpath import text_to_path
 
-    font = FontProperties(size=LEGEND_SIZE)
-    entry = [text_to_path.get_text_width_height_descent(label, font, ismath=False)[0] + 3.0 * LEGEND_SIZE for label in labels]
+    return text_to_path.get_text_width_height_descent(text, FontProperties(size=LEGEND_SIZE), ismath=False)[0]
+
+
+def _wrap(label: str, available_pt: float) -> str:
+    """``label`` broken at spaces into lines that fit ``available_pt`` beside the legend handle."""
+    room = available_pt - 3.0 * LEGEND_SIZE
+    lines: list[str] = []
+    for word in label.split(" "):
+        if lines and _text_width(f"{lines[-1]} {word}") <= room:
+            lines[-1] = f"{lines[-1]} {word}"
+        else:
+            lines.append(word)
+    return "\n".join(lines)
+
+
+def _legend_columns(labels: list[str], available_pt: float, most: int) -> int:
+    """The most columns (up to ``most``) in which the legend entries fit ``available_pt``;
+    matplotlib fills the columns top to bottom. Widths from the font's metrics."""
+    entry = [_text_width(label) + 3.0 * LEGEND_SIZE for label in labels]
     for columns in range(min(most, len(labels)), 1, -1):
         per_column = -(-len(labels) // columns)
         widths = [max(entry[c * per_column:(c + 1) * per_column], default=0.0) for c in range(columns)]
