@@ -4,17 +4,16 @@ Two tiers: ``pytest`` runs the default tier -- every test not marked ``slow`` --
 many slow ones it left out; ``MECHSIM_TESTS=all pytest`` (what ``.ci/run`` does) or an explicit
 ``-m`` expression runs them too.
 
-One compiled-kernel cache for the whole run: ``NUMBA_CACHE_DIR`` is set (unless the caller set
-it) to one folder per checkout, before anything imports numba, so the in-process tests and
-every ``mechsim`` subprocess the tests start load the same compiled functions, and the next
-run on this machine starts warm.
+One compiled-kernel cache for the whole run: mechsim/solvers/_jit.py keeps it in one folder per
+version of the compiled sources (under ``$NUMBA_CACHE_DIR``, else the user's cache folder), so
+the in-process tests, every ``mechsim`` subprocess they start and the ``mechsim`` commands run
+outside the tests all load the same compiled functions; only the first run after a change of
+those sources compiles. Nothing here may set a folder of its own (that would compile twice).
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
-import tempfile
 import textwrap
 from pathlib import Path
 
@@ -25,7 +24,6 @@ CASES = ROOT / "cases"
 # test take 6-15 s instead of 1 s. Must happen before numpy is imported.
 for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
-os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / f"mechsim-numba-{hashlib.sha1(str(ROOT).encode()).hexdigest()[:12]}"))
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
