@@ -2,7 +2,7 @@
 
 The Python API (:mod:`mechsim.api`): ``load_case``, ``case_from_text``, ``run_case``,
 ``build_system``, ``simulate``, ``modal_analysis``, ``reduce``, ``frequency_analysis``, ``tune``,
-``compare``, ``write_outputs``; the errors (``MechsimError``, ``CaseError``, ...). Names are
+``compare``, ``identify``, ``write_outputs``; the errors (``MechsimError``, ``CaseError``, ...). Names are
 imported on first use, so ``import mechsim`` costs next to nothing and never imports click or
 pyplot.
 
@@ -33,6 +33,7 @@ _PUBLIC = {
     "frequency_analysis": "mechsim.api",
     "tune": "mechsim.api",
     "compare": "mechsim.api",
+    "identify": "mechsim.api",
     "write_outputs": "mechsim.api",
     "CaseResult": "mechsim.pipeline",
     "MechsimError": "mechsim.errors",

@@ -46,6 +46,7 @@ from .case import Case, case_from_text, load_case
 if TYPE_CHECKING:
     from .analysis.compare import ComparisonResult
     from .analysis.frequency import FrequencyResult
+    from .analysis.identify import IdentificationResult
     from .analysis.modal import ModalResult
     from .analysis.simulate import SimulationSet
     from .analysis.tune import TuneResult
@@ -54,7 +55,7 @@ if TYPE_CHECKING:
     from .reduction.base import ReductionResult
 
 __all__ = ["Case", "load_case", "case_from_text", "run_case", "build_system", "simulate", "modal_analysis", "reduce",
-           "frequency_analysis", "tune", "compare", "write_outputs"]
+           "frequency_analysis", "tune", "compare", "identify", "write_outputs"]
 
 
 def _case(case: Case | str | os.PathLike) -> Case:
@@ -179,6 +180,21 @@ def compare(case: Case | str | os.PathLike, simulation: SimulationSet | None = N
     if simulation is None:
         simulation = run_analysis("simulate", case, system, case.analyses.simulate)
     return run_analysis("compare", case, system, case.spec.measurement, {"simulate": simulation})
+
+
+def identify(case: Case | str | os.PathLike, *, method: str | None = None, friction: str | None = None) -> IdentificationResult:
+    """Physical parameters of the case's model from its measurement, as ``analyses.identify``
+    says (``method``: idim-ls, output-error or frf; ``friction``: symmetric or asymmetric, an
+    IDIM-LS option; both override the case), with their standard deviations, the fit on the
+    estimation record and on the validation record."""
+    from .errors import CaseError
+    from .pipeline import build_system as build
+    from .pipeline import run_analysis
+
+    case = _case(case)
+    if case.analyses.identify is None:
+        raise CaseError([case.problem("analyses", "the case has no analyses.identify section")])
+    return run_analysis("identify", case, build(case), case.analyses.identify, method=method, friction=friction)
 
 
 def write_outputs(result: CaseResult, output_dir: str | os.PathLike, *, pdf: bool = False) -> dict:

@@ -18,6 +18,7 @@ from .errors import AnalysisError, MechsimError
 if TYPE_CHECKING:  # the result classes, for the annotations only (importing them pulls numpy and scipy)
     from .analysis.compare import ComparisonResult
     from .analysis.frequency import FrequencyResult
+    from .analysis.identify import IdentificationResult
     from .analysis.modal import ModalResult
     from .analysis.simulate import SimulationSet
     from .analysis.tune import TuneResult
@@ -43,7 +44,7 @@ class CaseResult:
         The model the analyses ran on (:func:`build_system`).
     results : dict of str to result
         By analysis name (``modal``, ``reduce``, ``frequency``, ``tune``, ``simulate``,
-        ``torque_speed``, ``compare``), in the order they ran; the typed properties below give
+        ``torque_speed``, ``compare``, ``identify``), in the order they ran; the typed properties below give
         each one.
     wall_times : dict of str to float
         Wall-clock seconds of each analysis.
@@ -81,6 +82,10 @@ class CaseResult:
     @property
     def compare(self) -> ComparisonResult | None:
         return self.results.get("compare")
+
+    @property
+    def identify(self) -> IdentificationResult | None:
+        return self.results.get("identify")
 
 
 def build_system(case: Case) -> System:
@@ -251,11 +256,12 @@ def measurement_sources(spec) -> list:
     return [Source(name, m.source, m.unit, m.scale, m.offset) for name, m in spec.signals.items()]
 
 
-def read_case_measurement(case: Case):
-    """Read the measurement a case names (the importer checks plausibility and raises DataError)."""
+def read_case_measurement(case: Case, spec=None):
+    """Read the measurement a case names, or another measurement section of it (``spec``); the
+    importer checks plausibility and raises DataError."""
     from .io.measurements import Pdo, PdoEntry, read_measurement
 
-    spec = case.spec.measurement
+    spec = spec if spec is not None else case.spec.measurement
     pdos = tuple(Pdo(p.cob_id, tuple(PdoEntry(e.name, e.bits, e.signed, e.scale, e.object, e.subindex) for e in p.entries), p.name)
                  for p in spec.pdo)
     return read_measurement(case.resolve(spec.file), measurement_sources(spec), database=case.resolve(spec.dbc) if spec.dbc else None,
@@ -318,6 +324,13 @@ def _compare(case: Case, system: System, spec, earlier: dict) -> ComparisonResul
     return result
 
 
+def _identify(case: Case, system: System, spec, earlier: dict, method: str | None = None,
+              friction: str | None = None) -> IdentificationResult:
+    from .identification import identify
+
+    return identify(case, spec, method=method, friction=friction)
+
+
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
 ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
     "modal": _modal,
@@ -327,6 +340,7 @@ ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
     "simulate": _simulate,
     "torque_speed": _torque_speed,
     "compare": _compare,
+    "identify": _identify,
 }
 
 

@@ -39,6 +39,10 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
     _check_analyses(spec, ctx, base_dir)
     _check_reduce(spec, ctx)
     _check_measurement(spec, ctx, base_dir)
+    if spec.analyses.identify is not None:
+        from .identify_checks import check_identify
+
+        check_identify(spec, ctx, base_dir)
 
 
 def check_lumped_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
@@ -67,17 +71,26 @@ def _check_measurement(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> N
         return
     if spec.analyses.simulate is None:
         ctx.error("measurement", "a measurement is compared with a simulation run: add analyses.simulate")
-    else:
+    check_measurement_section(spec, m, "measurement", ctx, base_dir)
+    signals = set(m.signals)
+    for name in spec.acceptance:
+        if name not in signals:
+            ctx.error(f"acceptance.{name}", f"{name!r} is not compared; compared signals: {', '.join(sorted(signals)) or 'none'}")
+
+
+def check_measurement_section(spec: CaseSpec, m, prefix: str, ctx: Context, base_dir: Path | None) -> None:
+    """A measurement section (the case's, or another at ``prefix``): its run, files and signals."""
+    if spec.analyses.simulate is not None:
         names = [name for name, _ in simulation_runs(spec.analyses.simulate)]
         if m.run is not None and m.run not in names:
-            ctx.error("measurement.run", f"no simulation run {m.run!r}; runs: {', '.join(names)}")
+            ctx.error(f"{prefix}.run", f"no simulation run {m.run!r}; runs: {', '.join(names)}")
     suffix = Path(m.file).suffix.lower()
     if suffix not in MEASUREMENT_SUFFIXES:
-        ctx.error("measurement.file", f"unsupported file type {suffix or '(none)'!r}; use one of {' '.join(MEASUREMENT_SUFFIXES)}")
+        ctx.error(f"{prefix}.file", f"unsupported file type {suffix or '(none)'!r}; use one of {' '.join(MEASUREMENT_SUFFIXES)}")
     if m.dbc is not None and m.pdo:
-        ctx.error("measurement.pdo", "give a database (dbc) or a PDO mapping, not both")
+        ctx.error(f"{prefix}.pdo", "give a database (dbc) or a PDO mapping, not both")
     if suffix in CAN_LOG_SUFFIXES and m.dbc is None and not m.pdo:
-        ctx.error("measurement", f"a CAN log ({suffix}) is decoded with a database: add dbc (or a pdo mapping)")
+        ctx.error(prefix, f"a CAN log ({suffix}) is decoded with a database: add dbc (or a pdo mapping)")
     if base_dir is not None:
         for key in ("file", "dbc"):
             relative = getattr(m, key)
@@ -86,32 +99,29 @@ def _check_measurement(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> N
             target = Path(relative).expanduser()
             target = target if target.is_absolute() else base_dir / target
             if not target.is_file():
-                ctx.error(f"measurement.{key}", f"file not found: {target}")
+                ctx.error(f"{prefix}.{key}", f"file not found: {target}")
     if not m.signals:
-        ctx.error("measurement.signals", "name at least one signal to compare")
+        ctx.error(f"{prefix}.signals", "name at least one signal to compare")
     signals = set(m.signals)
     for key in ("align_signal", "base_signal"):
         value = getattr(m, key)
         if value is not None and value not in signals:
-            ctx.error(f"measurement.{key}", f"{value!r} is not one of measurement.signals ({', '.join(sorted(signals))})")
+            ctx.error(f"{prefix}.{key}", f"{value!r} is not one of {prefix}.signals ({', '.join(sorted(signals))})")
     if m.trigger is not None:
         if m.trigger.signal not in signals:
-            ctx.error("measurement.trigger.signal", f"{m.trigger.signal!r} is not one of measurement.signals")
+            ctx.error(f"{prefix}.trigger.signal", f"{m.trigger.signal!r} is not one of {prefix}.signals")
         if m.align != "none" or m.time_offset != 0.0:
-            ctx.error("measurement.trigger", "a trigger sets the time offset: leave out align and time_offset")
+            ctx.error(f"{prefix}.trigger", "a trigger sets the time offset: leave out align and time_offset")
     if m.window is not None and not m.window[0] < m.window[1]:
-        ctx.error("measurement.window", f"give [start, end] with start < end, got [{m.window[0]:g}, {m.window[1]:g}]")
+        ctx.error(f"{prefix}.window", f"give [start, end] with start < end, got [{m.window[0]:g}, {m.window[1]:g}]")
     pdo_names = set()
     for i, pdo in enumerate(m.pdo):
         if pdo.name in pdo_names:
-            ctx.error(f"measurement.pdo[{i}].name", f"PDO name {pdo.name!r} is used twice")
+            ctx.error(f"{prefix}.pdo[{i}].name", f"PDO name {pdo.name!r} is used twice")
         pdo_names.add(pdo.name)
         bits = sum(e.bits for e in pdo.entries)
         if bits > 64:
-            ctx.error(f"measurement.pdo[{i}].entries", f"the mapping has {bits} bits; a CAN PDO carries at most 64")
-    for name in spec.acceptance:
-        if name not in signals:
-            ctx.error(f"acceptance.{name}", f"{name!r} is not compared; compared signals: {', '.join(sorted(signals)) or 'none'}")
+            ctx.error(f"{prefix}.pdo[{i}].entries", f"the mapping has {bits} bits; a CAN PDO carries at most 64")
 
 
 def _check_reduce(spec: CaseSpec, ctx: Context) -> None:

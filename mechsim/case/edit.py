@@ -6,17 +6,21 @@ parent's line) and only that value is replaced.
 
 from __future__ import annotations
 
+import json
 import re
 
 from ..errors import ReportError
 
 
-def _format(value: float) -> str:
-    return f"{value:.6g}"
+def _format(value, digits: int = 6) -> str:
+    if isinstance(value, str):
+        return value if re.fullmatch(r"[\w./-]+", value) else json.dumps(value)
+    return f"{value:.{digits}g}"
 
 
-def set_values(text: str, case, values: dict[str, float]) -> str:
-    """``values``: dotted key path -> number, e.g. ``{"control.speed.kp": 102.2}``."""
+def set_values(text: str, case, values: dict[str, float | str], *, digits: int = 6) -> str:
+    """``values``: dotted key path -> number (written with ``digits`` significant digits) or
+    text, e.g. ``{"control.speed.kp": 102.2}``."""
     lines = text.splitlines(keepends=True)
     for path, value in values.items():
         parent, _, key = path.rpartition(".")
@@ -24,7 +28,7 @@ def set_values(text: str, case, values: dict[str, float]) -> str:
         pattern = re.compile(rf"(?<![\w-])({re.escape(key)}\s*:\s*)([^,}}\n#]+?)(\s*(?:[,}}#]|$))")
         if line_no:
             index = line_no - 1
-            new, count = pattern.subn(lambda m: m.group(1) + _format(value) + m.group(3), lines[index], count=1)
+            new, count = pattern.subn(lambda m: m.group(1) + _format(value, digits) + m.group(3), lines[index], count=1)
             if count != 1:
                 raise ReportError(f"cannot find {key!r} on line {line_no} of the case to replace it")
             lines[index] = new
@@ -36,8 +40,26 @@ def set_values(text: str, case, values: dict[str, float]) -> str:
         line = lines[index]
         if "{" in line and "}" in line:
             position = line.rindex("}")
-            lines[index] = line[:position].rstrip() + f", {key}: {_format(value)}" + line[position:]
+            lines[index] = line[:position].rstrip() + f", {key}: {_format(value, digits)}" + line[position:]
         else:
             indent = len(line) - len(line.lstrip()) + 2
-            lines.insert(index + 1, " " * indent + f"{key}: {_format(value)}\n")
+            lines.insert(index + 1, " " * indent + f"{key}: {_format(value, digits)}\n")
     return "".join(lines)
+
+
+def relocated(text: str, case, folder) -> str:
+    """The case text with every relative data-file path (``file``, ``dbc`` keys) rewritten to be
+    relative to ``folder``, for a copy of the case written there."""
+    import os
+    from pathlib import Path
+
+    from .paths import walk
+
+    folder = Path(folder).resolve()
+    values = {}
+    for path, value in walk(case.spec):
+        if path.rpartition(".")[2] in ("file", "dbc") and isinstance(value, str) and not Path(value).expanduser().is_absolute():
+            moved = Path(os.path.relpath(case.resolve(value).resolve(), folder)).as_posix()
+            if moved != value:
+                values[path] = moved
+    return set_values(text, case, values) if values else text

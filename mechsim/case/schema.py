@@ -601,6 +601,7 @@ class AnalysesSpec:
     tune: TuneSpec | None = spec("Controller tuning.", default=None)
     simulate: SimulateSpec | tuple[SimulateSpec, ...] | None = spec("Time-domain simulation run(s).", default=None)
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
+    identify: IdentifySpec | None = spec("Physical parameters from the measurement (`mechsim identify`).", default=None)
 
 
 # --------------------------------------------------------------------------- measurement
@@ -717,6 +718,110 @@ class AcceptanceSpec:
     min_fit_percent: float | None = spec("Least fit 100·(1 − ‖y − y_sim‖ / ‖y − mean(y)‖) [%, a number].", default=None, maximum=100.0)
     min_correlation: float | None = spec("Least Pearson correlation of measured and simulated.", default=None, minimum=-1.0, maximum=1.0)
     tube: TubeSpec | None = spec("Tolerance tube.", default=None)
+
+
+# --------------------------------------------------------------------------- identification
+@dataclass(frozen=True, kw_only=True)
+class UnknownSpec:
+    """An unknown of the identification: a value of the case, named by its path."""
+
+    __example__ = "{path: model.bodies[load].mass, initial: 90 kg, bounds: [10 kg, 300 kg]}"
+
+    path: str = spec("Case path of the value, a list item by index or label: model.bodies[load].mass, "
+                     "model.friction[0].viscous, model.couplings[k_load].stiffness, "
+                     "analyses.simulate[estimation].disturbances[offset].signal.value.")
+    initial: float | None = spec("Start value of the output-error and FRF fits [SI of the value, or with a unit].",
+                                 default=None, quantity=True, default_doc="the value in the case")
+    bounds: tuple[float, float] | None = spec("Least and greatest value the fits may take [SI of the value]; an IDIM-LS "
+                                              "estimate outside them is flagged.", default=None, quantity=True,
+                                              default_doc="the key's own limits (a mass above 0)")
+    tied: tuple[str, ...] = spec("Other case paths that take the same value (the offset of the validation run).", default=())
+
+
+@dataclass(frozen=True, kw_only=True)
+class IdentifyProcessingSpec:
+    """From measured positions to the inverse model's samples (EMPS paper, section 3): zero-phase
+    low-pass, central differences, edge samples dropped, parallel filtering and decimation."""
+
+    __example__ = "{filter: {order: 4, cutoff: 100 Hz}, skip_start: 49, decimate: 10}"
+
+    filter: FilterSpec | None = spec("Zero-phase Butterworth low-pass of the positions before differentiation.", default=None)
+    skip_start: int = spec("Samples dropped at the start, after filtering and differentiation.", default=0, minimum=0)
+    skip_end: int = spec("Samples dropped at the end.", default=0, minimum=0)
+    decimate: int = spec("Parallel filtering and decimation: each column of the observation matrix and the measured forces "
+                         "pass SciPy's decimation filter (Chebyshev I, order 8, zero phase, cut-off 0.8 times the new "
+                         "Nyquist frequency) and one sample in this many is kept (1: none).", default=1, minimum=1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OutputErrorSpec:
+    """Output error (DIDIM, Gautier et al. 2013): the simulation of the estimation run against the
+    measurement, minimised by scipy.optimize.least_squares with finite-difference sensitivities of
+    the simulation."""
+
+    start: Literal["idim-ls", "initial"] = spec("Start from the IDIM-LS estimates (every degree of freedom's position "
+                                                "measured) or from the initial values.", default="idim-ls")
+    max_evaluations: int = spec("Largest number of simulations (sensitivities included).", default=60, minimum=2)
+    step: float = spec("Relative finite-difference step of the sensitivities (larger than the effect of the "
+                       "encoder quantization on the simulation).", default=1e-3, minimum=0.0, exclusive=True)
+    tolerance: float = spec("Stop when the relative change of the cost or of the parameters is below this.", default=1e-6,
+                            minimum=0.0, exclusive=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class FrfSpec:
+    """Frequency-response fit: Welch's H1 estimate with its coherence, then the linear model's
+    response fitted to it (relative complex error weighted by the coherence)."""
+
+    __example__ = "{input: motor_force, output: sensor_velocity, segment: 1 s, window: boxcar, overlap: 0}"
+
+    input: str = spec("Measured input: a key of measurement.signals named as a model input (force or torque).")
+    output: str = spec("Measured output: a key of measurement.signals named as a model output.")
+    segment: float = spec("Welch segment length [s]: the frequency resolution is 1/segment.", dimension="time",
+                          minimum=0.0, exclusive=True)
+    overlap: float = spec("Overlap of the segments (fraction).", dimension="dimensionless", default=0.5, minimum=0.0,
+                          maximum=0.95)
+    window: Literal["hann", "boxcar"] = spec("Segment window: hann, or boxcar for a periodic excitation of period segment.",
+                                             default="hann")
+    band: tuple[float, float] | None = spec("Frequency band of the fit [Hz].", dimension="frequency", default=None,
+                                            default_doc="1/segment to 0.4 times the sample rate")
+    min_coherence: float = spec("Bins of lower coherence are left out of the fit.", dimension="dimensionless", default=0.5,
+                                minimum=0.0, maximum=1.0)
+    skip: float = spec("Seconds dropped at the start of the record (the transient of the excitation).", dimension="time",
+                       default=0.0, minimum=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class IdentifyValidationSpec:
+    """A second record the estimates are checked on (cross-validation)."""
+
+    measurement: MeasurementSpec = spec("The validation record, with the same signal names as the case's measurement; its "
+                                        "run is the simulation run of that experiment (its disturbances and, for output "
+                                        "error, its simulation).")
+
+
+@dataclass(frozen=True, kw_only=True)
+class IdentifySpec:
+    """Physical parameters from the measurement: IDIM-LS, output error (DIDIM) or an FRF fit."""
+
+    method: Literal["idim-ls", "output-error", "frf"] = spec(
+        "idim-ls: inverse dynamic model and least squares; output-error: the simulation of the experiment fitted to the "
+        "measurement; frf: the linear model's frequency response fitted to the measured one.", default="idim-ls")
+    parameters: tuple[UnknownSpec, ...] = spec("The unknowns.")
+    signals: tuple[str, ...] | None = spec(
+        "Measured signals used (keys of measurement.signals): IDIM-LS takes positions (named as position outputs) and "
+        "forces (named as model inputs); output error compares these with the simulation.", default=None,
+        default_doc="IDIM-LS: the measured position outputs and model inputs; output error: the measured model inputs")
+    processing: IdentifyProcessingSpec = spec("IDIM-LS data processing.", default_factory=IdentifyProcessingSpec)
+    weighting: Literal["ordinary", "weighted"] = spec(
+        "IDIM-LS: ordinary least squares, or each degree of freedom's equations divided by the standard deviation of its "
+        "ordinary residual.", default="ordinary")
+    friction: Literal["symmetric", "asymmetric"] = spec(
+        "IDIM-LS: one viscous and Coulomb coefficient per friction, or one each for positive and negative velocity "
+        "(EMPS paper eq. 12; reported as PATH+ and PATH-, not written back).", default="symmetric")
+    output_error: OutputErrorSpec = spec("Output-error settings.", default_factory=OutputErrorSpec)
+    frf: FrfSpec | None = spec("FRF settings (method frf).", default=None)
+    validation: IdentifyValidationSpec | None = spec("A separate record to validate the estimates on.", default=None)
 
 
 # --------------------------------------------------------------------------- the case

@@ -26,6 +26,7 @@ COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
     "batch": "mechsim.cli.batch:batch",
     "frequency": "mechsim.cli.frequency:frequency",
+    "identify": "mechsim.cli.identify:identify",
     "modal": "mechsim.cli.modal:modal",
     "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
@@ -43,6 +44,7 @@ Examples:
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
+  mechsim identify cases/emps_identify.yaml -o output/emps_identified.yaml
   mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600
 
 Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis failed.
