@@ -581,19 +581,19 @@ def frf_fit(case: Case, spec, *, estimation: Record, validation: Record | None) 
     estimate, use = _frf_data(case, spec, estimation)
     frequency = estimate.frequency_hz[use]
     measured = estimate.response[use]
-    weights = frf_weights(estimate.coherence[use], estimate.averages)
+    weights = frf_weights(estimate.select(use))
 
     def response(theta) -> np.ndarray:
         return model_frf(build_system(substituted(case, unknown, theta)).linear, settings.input, settings.output, frequency)
 
     def residual(theta: np.ndarray) -> np.ndarray:
-        e = weights * (response(theta) - measured) / np.abs(measured)
+        e = weights * (response(theta) - measured)
         return np.concatenate([e.real, e.imag])
 
     start = np.array([u.initial for u in unknown])
     lower, upper = np.array([u.lower for u in unknown]), np.array([u.upper for u in unknown])
     fit = nonlinear_least_squares(residual, start, lower, upper, names=tuple(u.path for u in unknown), step=None,
-                                  tolerance=1e-10, max_evaluations=max(200, 40 * len(unknown)))
+                                  tolerance=1e-10, max_evaluations=200 * (len(unknown) + 1))
     notes = []
     if not fit.converged:
         notes.append(f"the fit stopped after {fit.evaluations} evaluations without meeting its tolerance ({fit.message})")
@@ -623,6 +623,8 @@ def frf_fit(case: Case, spec, *, estimation: Record, validation: Record | None) 
         if mode.rigid_body or not frequency[0] <= mode.frequency_hz <= frequency[-1]:
             continue
         nearest = min(peaks, key=lambda p: abs(p - mode.frequency_hz)) if peaks else None
+        if nearest is not None and abs(nearest - mode.frequency_hz) > 0.1 * mode.frequency_hz:
+            nearest = None  # no peak of the measured response within 10 %: the mode does not show there
         modes.append({"number": mode.number, "frequency_hz": mode.frequency_hz, "damping_ratio": mode.damping_ratio,
                       "measured_hz": nearest})
     std = np.sqrt(np.diag(fit.covariance))

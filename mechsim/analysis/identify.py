@@ -37,9 +37,13 @@ of :math:`W`.
 **FRF fit**: :func:`estimate_frf` gives Welch's H1 estimate :math:`\hat H = S_{uy}/S_{uu}` and the
 coherence :math:`\gamma^2 = |S_{uy}|^2/(S_{uu} S_{yy})` (H1 is unbiased for noise on the output; noise
 on the measured input biases it low by :math:`S_{nn}/S_{uu}`). :func:`model_frf` is the linear
-model's response :math:`C(j\omega)(K + j\omega D - \omega^2 M)^{-1} b`; the fit minimises the relative
-complex error weighted by :math:`\sqrt{2 n_d \gamma^2/(1 - \gamma^2)}`, the inverse relative standard
-deviation of :math:`\hat H` for :math:`n_d` averaged segments (Bendat and Piersol).
+model's response :math:`C(j\omega)(K + j\omega D - \omega^2 M)^{-1} b`; the fit minimises the complex
+error weighted by the inverse standard deviation of :math:`\hat H`, :math:`\sqrt{S_{nn}/(2 n_d S_{uu})}` for :math:`n_d` averaged segments
+and the output noise :math:`S_{nn} = S_{yy}(1 - \gamma^2)` averaged over neighbouring bins (Bendat and
+Piersol; :func:`frf_weights`), with a floor of 0.1 % of :math:`|\hat H|`. The bins of
+one estimate are independent for a periodic excitation analysed with a boxcar window one period
+long; with overlapping Hann windows neighbouring bins correlate and the reported standard
+deviations are too small.
 
 Every estimator returns numbers in SI; :class:`IdentificationResult` carries them with units.
 """
@@ -57,8 +61,9 @@ from .compare import lowpass_zero_phase
 
 #: cond(W) above this: the parameters are not identifiable from the record
 CONDITION_LIMIT = 1.0e10
-#: coherence is capped here when it weights the FRF fit (noise-free data have a coherence of 1)
-COHERENCE_CAP = 1.0 - 1.0e-9
+#: the FRF fit trusts no bin better than this relative standard deviation: the sampled-data and
+#: leakage errors of a measured FRF are of this order (noise-free data have a coherence of 1)
+FRF_FLOOR = 1.0e-3
 
 
 # ----------------------------------------------------------------------------- processing
@@ -188,17 +193,23 @@ class LinearFit:
     weights: np.ndarray | None = None
 
 
-def _identifiable(w: np.ndarray, names: tuple[str, ...]) -> float:
-    singular = np.linalg.svd(w, compute_uv=False)
+def _identifiable(w: np.ndarray, names: tuple[str, ...]) -> None:
+    """Refuse a fit whose columns are nearly dependent, judged on the columns scaled to unit norm
+    (so the units of the parameters do not matter): its condition number above 1e10."""
+    norms = np.linalg.norm(w, axis=0)
+    dead = [names[i] for i in np.nonzero(norms == 0)[0]]
+    if dead:
+        raise AnalysisError(f"{', '.join(dead)} has no effect on the equations of this record: it cannot be estimated from it")
+    scaled = w / norms
+    singular = np.linalg.svd(scaled, compute_uv=False)
     condition = float(singular[0] / singular[-1]) if singular[-1] > 0 else math.inf
     if condition > CONDITION_LIMIT:
-        _, _, vt = np.linalg.svd(w, full_matrices=False)
+        _, _, vt = np.linalg.svd(scaled, full_matrices=False)
         weak = vt[-1]
         involved = [names[i] for i in np.argsort(-np.abs(weak)) if abs(weak[i]) > 0.1 * np.max(np.abs(weak))]
-        raise AnalysisError(f"the parameters are not identifiable from this record: cond(W) = {condition:.3g}; "
-                            f"{', '.join(involved)} act together (their columns are nearly dependent); fix one of them "
-                            "or excite the system differently")
-    return condition
+        raise AnalysisError(f"the parameters are not identifiable from this record (condition number {condition:.3g} with "
+                            f"the columns scaled): {', '.join(involved)} act together; fix one of them or excite the "
+                            "system differently")
 
 
 def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...], blocks: np.ndarray | None = None,
@@ -232,7 +243,8 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
         estimate, *_ = np.linalg.lstsq(ww, yw, rcond=None)
     else:
         ww, yw = w, y
-    condition = _identifiable(ww, names)
+    _identifiable(ww, names)
+    condition = float(np.linalg.cond(ww))
     residual_w = yw - ww @ estimate
     sigma2 = float(residual_w @ residual_w) / (rows - count)
     covariance = sigma2 * np.linalg.inv(ww.T @ ww)
@@ -259,7 +271,7 @@ class NonlinearFit:
     sigma : float
         ``||r|| / sqrt(N - p)``.
     condition_number : float
-        Of J [-].
+        Of ``J diag(|estimate|)``, the sensitivities to relative changes of the parameters [-].
     evaluations : int
         Residual evaluations (simulations), the sensitivities included.
     converged : bool
@@ -312,7 +324,8 @@ def nonlinear_least_squares(residual: Callable[[np.ndarray], np.ndarray], start:
     dof = r.size - start.size
     if dof <= 0:
         raise AnalysisError(f"{r.size} residuals for {start.size} parameters")
-    condition = _identifiable(jacobian, names)
+    _identifiable(jacobian, names)
+    condition = float(np.linalg.cond(jacobian * np.where(estimate != 0, np.abs(estimate), 1.0)[None, :]))
     sigma2 = float(r @ r) / dof
     covariance = sigma2 * np.linalg.inv(jacobian.T @ jacobian)
     return NonlinearFit(estimate, covariance, jacobian, r, first[0], math.sqrt(sigma2), condition, calls[0],
@@ -338,6 +351,8 @@ class FrequencyResponseEstimate:
         Segment length [s].
     sample_time_s : float
         [s].
+    input_psd, output_psd : ndarray
+        Welch power spectral densities ``S_uu`` [unit of u^2/Hz] and ``S_yy`` [unit of y^2/Hz].
     """
 
     frequency_hz: np.ndarray
@@ -346,6 +361,13 @@ class FrequencyResponseEstimate:
     averages: int
     segment_s: float
     sample_time_s: float
+    input_psd: np.ndarray
+    output_psd: np.ndarray
+
+    def select(self, mask: np.ndarray) -> FrequencyResponseEstimate:
+        """The estimate at the bins of ``mask`` only."""
+        return FrequencyResponseEstimate(self.frequency_hz[mask], self.response[mask], self.coherence[mask], self.averages,
+                                         self.segment_s, self.sample_time_s, self.input_psd[mask], self.output_psd[mask])
 
 
 def estimate_frf(time: np.ndarray, u: np.ndarray, y: np.ndarray, *, segment: float, overlap: float = 0.5,
@@ -376,7 +398,8 @@ def estimate_frf(time: np.ndarray, u: np.ndarray, y: np.ndarray, *, segment: flo
     with np.errstate(divide="ignore", invalid="ignore"):
         response = np.where(valid, s_uy / np.where(valid, s_uu, 1.0), np.nan)
         coherence = np.where(valid & (s_yy > 0), np.abs(s_uy) ** 2 / (s_uu * np.where(s_yy > 0, s_yy, 1.0)), 0.0)
-    return FrequencyResponseEstimate(frequency, response, np.clip(coherence, 0.0, 1.0), averages, per_segment * step, step)
+    return FrequencyResponseEstimate(frequency, response, np.clip(coherence, 0.0, 1.0), averages, per_segment * step, step,
+                                     s_uu, s_yy)
 
 
 def model_frf(linear, input_name: str, output_name: str, frequency_hz: np.ndarray) -> np.ndarray:
@@ -400,10 +423,20 @@ def model_frf(linear, input_name: str, output_name: str, frequency_hz: np.ndarra
     return np.sum(c * displacement, axis=1)
 
 
-def frf_weights(coherence: np.ndarray, averages: int) -> np.ndarray:
-    """``sqrt(2 n_d gamma^2 / (1 - gamma^2))``: the inverse relative standard deviation of H1."""
-    gamma2 = np.minimum(coherence, COHERENCE_CAP)
-    return np.sqrt(2.0 * averages * gamma2 / (1.0 - gamma2))
+def frf_weights(estimate: FrequencyResponseEstimate, smoothing: int = 10) -> np.ndarray:
+    """``1 / std(H1)`` at each bin [unit of u per unit of y]: ``var = S_nn / (2 n_d S_uu)``
+    (Bendat and Piersol) with the output noise spectrum ``S_nn = S_yy (1 - gamma^2)`` averaged
+    over ``2 smoothing + 1`` neighbouring bins (noise spectra are smooth; the coherence of a few
+    averaged segments is not -- bins weighted by their own coherence gave standard deviations
+    several times too small here), plus ``(floor |H1|)^2`` (:data:`FRF_FLOOR`: no bin of a noise-free
+    record is trusted beyond it)."""
+    noise = estimate.output_psd * (1.0 - np.clip(estimate.coherence, 0.0, 1.0))
+    if smoothing > 0 and noise.size > 1:
+        kernel = np.ones(2 * smoothing + 1)
+        noise = np.convolve(noise, kernel, mode="same") / np.convolve(np.ones(noise.size), kernel, mode="same")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        variance = noise / (2.0 * estimate.averages * estimate.input_psd) + (FRF_FLOOR * np.abs(estimate.response)) ** 2
+    return 1.0 / np.sqrt(variance)
 
 
 def resonances(frequency_hz: np.ndarray, response: np.ndarray, prominence_db: float = 3.0) -> tuple[float, ...]:
@@ -545,7 +578,9 @@ class IdentificationResult:
     covariance : ndarray
         Covariance of the estimates [products of the parameters' SI units].
     condition_number : float
-        cond(W) (IDIM-LS) or cond(J) of the sensitivity matrix (output error, FRF) [-].
+        IDIM-LS: cond(W), the 2-norm condition number of the observation matrix in SI (the EMPS
+        paper's); output error and FRF: cond(J diag(|theta|)), of the sensitivities to relative
+        changes of the parameters (in SI, J's would depend on the units) [-].
     relative_error : float
         Of the estimation record [-, a fraction]; see :class:`FitRecord`.
     residual_norm, residual_std : float

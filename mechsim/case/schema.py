@@ -453,6 +453,8 @@ class ChirpSignal:
     duration: float = spec("Sweep duration [s].", dimension="time", minimum=0.0, exclusive=True)
     method: Literal["linear", "logarithmic"] = spec("Sweep law.", default="linear")
     time: float = spec("Start time [s].", dimension="time", default=0.0)
+    periods: int = spec("Sweeps repeated back to back: a periodic chirp (with a boxcar window one sweep long, an FRF "
+                        "estimate free of leakage).", default=1, minimum=1)
 
 
 @dataclass(frozen=True, kw_only=True)

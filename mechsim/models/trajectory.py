@@ -226,10 +226,14 @@ class Chirp:
     duration: float
     method: str = "linear"
     time: float = 0.0
+    periods: int = 1  # sweeps repeated back to back
 
     def sample(self, t: np.ndarray) -> Triple:
-        tau = np.clip(t - self.time, 0.0, self.duration)
-        on = (t >= self.time) & (t <= self.time + self.duration)
+        span = self.periods * self.duration
+        tau = np.clip(t - self.time, 0.0, span)
+        if self.periods > 1:
+            tau = np.where(tau < span, np.mod(tau, self.duration), self.duration)
+        on = (t >= self.time) & (t <= self.time + span)
         if self.method == "linear":
             k = (self.f1 - self.f0) / self.duration
             phase = 2 * math.pi * (self.f0 * tau + k * tau**2 / 2)
@@ -291,7 +295,7 @@ def from_spec(spec, table: tuple[np.ndarray, np.ndarray] | None = None):
     if isinstance(spec, s.SineSignal):
         return Sine(spec.amplitude, spec.frequency, spec.phase, spec.offset, spec.time)
     if isinstance(spec, s.ChirpSignal):
-        return Chirp(spec.amplitude, spec.f0, spec.f1, spec.duration, spec.method, spec.time)
+        return Chirp(spec.amplitude, spec.f0, spec.f1, spec.duration, spec.method, spec.time, spec.periods)
     if isinstance(spec, s.TableSignal):
         if table is None:
             raise ModelError(f"table signal from {spec.file} was not loaded")
