@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from .analysis.identify import (EstimatedParameter, FitRecord, IdentificationResult, decimate, derivatives, estimate_frf,
-                                frf_weights, inverse_dynamics, linear_least_squares, model_frf, nonlinear_least_squares,
-                                resonances)
+from .analysis.identify import (EstimatedParameter, FitRecord, IdentificationResult, correlation_note, decimate, derivatives,
+                                estimate_frf, frf_weights, inverse_dynamics, linear_least_squares, model_frf,
+                                nonlinear_least_squares, residual_correlation, resonances)
 from .case import Case
 from .errors import AnalysisError, CaseError
 
@@ -348,7 +348,19 @@ class _Equations:
     cond: float | None = None
 
 
-def _equations(case, system, unknown, data, friction: str, check_linear: bool = True):
+def _friction_rates(system, data: InverseModelData) -> np.ndarray:
+    """(samples, contacts): the sliding speed of every friction contact of the drive train (its
+    friction entries and the transmissions with a loss)."""
+    rows = [c.direction for c in system.coulomb if c.name.startswith("loss_")]
+    spec = system.spec
+    topology = system.topology
+    for f in spec.friction:
+        pair = (f.body, "ground") if f.body is not None else f.between
+        rows.append(topology.body_vector(pair[0]) - topology.body_vector(pair[1]))
+    return data.v @ np.array(rows).T if rows else np.zeros((data.v.shape[0], 0))
+
+
+def _equations(case, system, unknown, data, friction: str, check_linear: bool = True, min_speed: float | None = None):
     w, r0 = observation(case, unknown, data, check_linear=check_linear)
     theta0 = np.array([u.initial for u in unknown])
     known = r0 - w @ theta0  # the part of the residual that no unknown touches
@@ -364,7 +376,15 @@ def _equations(case, system, unknown, data, friction: str, check_linear: bool = 
     known_rows, _ = _stack(known, data.decimate)
     measured_rows, _ = _stack(generalised, data.decimate)
     time = data.time[:: data.decimate]  # the samples decimate keeps
-    return _Equations(w_rows, -known_rows, measured_rows, blocks, time, r0.shape[1]), meta
+    equations = _Equations(w_rows, -known_rows, measured_rows, blocks, time, r0.shape[1])
+    if min_speed is not None:
+        rates = decimate(_friction_rates(system, data), data.decimate)
+        keep = np.all(np.abs(rates) >= min_speed, axis=1)
+        if keep.sum() < 2 * w.shape[-1] + 2:
+            raise AnalysisError(f"min_speed {min_speed:g}: only {int(keep.sum())} samples left where every friction contact slides faster")
+        rows = np.tile(keep, r0.shape[1])
+        equations = _Equations(w_rows[rows], -known_rows[rows], measured_rows[rows], blocks[rows], time[keep], r0.shape[1])
+    return equations, meta
 
 
 def _fit_record(name: str, record: Record, system, equations: _Equations, estimate: np.ndarray, start: np.ndarray,
@@ -396,7 +416,8 @@ def idim_ls(case: Case, spec, *, estimation: Record, validation: Record | None, 
     start_case = substituted(case, unknown, [u.initial for u in unknown])
     system = build_system(start_case)
     data = inverse_model_data(case, spec, estimation, system)
-    equations, meta = _equations(case, system, unknown, data, friction)
+    min_speed = spec.processing.min_speed
+    equations, meta = _equations(case, system, unknown, data, friction, min_speed=min_speed)
     if meta is None:
         names = tuple(u.path for u in unknown)
         initial = [u.initial for u in unknown]
@@ -410,14 +431,18 @@ def idim_ls(case: Case, spec, *, estimation: Record, validation: Record | None, 
     validation_fit = None
     if validation is not None:
         vdata = inverse_model_data(case, spec, validation, system)
-        vequations, _ = _equations(case, system, unknown, vdata, friction, check_linear=False)
+        vequations, _ = _equations(case, system, unknown, vdata, friction, check_linear=False, min_speed=min_speed)
         cond = float(np.linalg.cond(vequations.w))
         validation_fit = _fit_record("validation", validation, system, vequations, fit.estimate, start, cond)
     std = np.sqrt(np.diag(fit.covariance))
     parameters = tuple(EstimatedParameter(n, float(v), float(s), float(i), float(lo), float(hi), unit, ok)
                        for n, v, s, i, lo, hi, unit, ok in zip(names, fit.estimate, std, initial, lower, upper, units, writable))
     notes = _bound_notes(parameters)
+    rho = residual_correlation(fit.residual, equations.blocks)
+    if correlation_note(rho):
+        notes += (correlation_note(rho),)
     options = {"processing": dataclasses.asdict(spec.processing), "weighting": weighting, "friction": friction,
+               "residual_autocorrelation": rho,
                "signals": list(data.measured_inputs) + ["positions of " + ", ".join(system.linear.dof_names)]}
     if fit.weights is not None:
         options["block_weights"] = dict(zip(system.linear.dof_names, map(float, fit.weights)))
@@ -501,7 +526,8 @@ def output_error(case: Case, spec, *, estimation: Record, validation: Record | N
     start = np.array([u.initial for u in unknown])
     if settings.start == "idim-ls":
         try:
-            first = idim_ls(case, spec, estimation=estimation, validation=None, friction="symmetric")
+            first = idim_ls(case, dataclasses.replace(spec, signals=None), estimation=estimation, validation=None,
+                            friction="symmetric")
         except CaseError as error:
             raise CaseError(list(error.problems) + [case.problem(f"{IDENTIFY}.output_error.start",
                                                                  "the start from IDIM-LS failed: see above, or set start: initial")]) from None
@@ -539,11 +565,15 @@ def output_error(case: Case, spec, *, estimation: Record, validation: Record | N
     std = np.sqrt(np.diag(fit.covariance))
     parameters = tuple(EstimatedParameter(u.path, float(v), float(s), float(i), u.lower, u.upper, u.unit)
                        for u, v, s, i in zip(unknown, fit.estimate, std, start))
+    sizes = [int(keep0.sum())] * len(names)
+    rho = residual_correlation(fit.residual, np.repeat(np.arange(len(names)), sizes))
+    if correlation_note(rho):
+        notes.append(correlation_note(rho))
     at_bound = [p.path for p in parameters if np.isclose(p.value, p.lower, rtol=1e-9) or np.isclose(p.value, p.upper, rtol=1e-9)]
     if at_bound:
         notes.append(f"{', '.join(at_bound)} ended on a bound: its standard deviation does not describe the uncertainty")
     options = {"signals": list(names), "start": settings.start, "step": settings.step, "tolerance": settings.tolerance,
-               "run": estimation.run_name, "converged": fit.converged}
+               "run": estimation.run_name, "converged": fit.converged, "residual_autocorrelation": rho}
     return IdentificationResult("output-error", parameters, fit.covariance, fit.condition_number, estimation_fit.relative_error,
                                 float(np.linalg.norm(fit.residual)), fit.sigma, int(fit.residual.size), estimation_fit,
                                 validation_fit, options, evaluations=fit.evaluations, notes=tuple(notes))
@@ -597,6 +627,9 @@ def frf_fit(case: Case, spec, *, estimation: Record, validation: Record | None) 
     notes = []
     if not fit.converged:
         notes.append(f"the fit stopped after {fit.evaluations} evaluations without meeting its tolerance ({fit.message})")
+    rho = residual_correlation(fit.residual, np.repeat([0, 1], frequency.size))  # real parts, then imaginary, in frequency order
+    if correlation_note(rho):
+        notes.append(correlation_note(rho).replace("from sample to sample", "from bin to bin"))
     system = build_system(substituted(case, unknown, fit.estimate))
     fitted = model_frf(system.linear, settings.input, settings.output, frequency)
     initial = response(start)
@@ -632,7 +665,7 @@ def frf_fit(case: Case, spec, *, estimation: Record, validation: Record | None) 
                        for u, v, s, i in zip(unknown, fit.estimate, std, start))
     options = {"input": settings.input, "output": settings.output, "segment_s": estimate.segment_s, "averages": estimate.averages,
                "window": settings.window, "overlap": settings.overlap, "band_hz": [float(frequency[0]), float(frequency[-1])],
-               "bins": int(frequency.size), "measured_resonances_hz": list(peaks)}
+               "bins": int(frequency.size), "measured_resonances_hz": list(peaks), "residual_autocorrelation": rho}
     return IdentificationResult("frf", parameters, fit.covariance, fit.condition_number, estimation_fit.relative_error,
                                 float(np.linalg.norm(fit.residual)), fit.sigma, int(fit.residual.size), estimation_fit,
                                 validation_fit, options, tuple(modes), fit.evaluations, tuple(notes))

@@ -24,7 +24,7 @@ standard deviations :math:`\sigma_i = \sqrt{\Sigma_{ii}}`, relative standard dev
 :math:`100\,\sigma_i/|\hat\theta_i|` %, the condition number of :math:`W` (2-norm), the residual norm
 and the relative error :math:`\|y - \hat y\|/\|y\|` (the paper's eq. 11, here a fraction).
 Weighted least squares divides each degree of freedom's equations by the standard deviation of
-their ordinary residual. (The paper's script scales :math:`(W^T W)^{-1}` by ``std(error)``, which
+their residual (iterated from the ordinary one). (The paper's script scales :math:`(W^T W)^{-1}` by ``std(error)``, which
 normalises by :math:`r - 1` instead of :math:`r - p`: 0.06 % smaller on EMPS.)
 
 **Output error** (DIDIM, Gautier, Janot and Vandanjon, IEEE TCST 21(2), 2013): the parameters
@@ -61,6 +61,9 @@ from .compare import lowpass_zero_phase
 
 #: cond(W) above this: the parameters are not identifiable from the record
 CONDITION_LIMIT = 1.0e10
+#: weighted least squares: re-weight from the last residual at most this often (until the
+#: weights change by less than 0.1 %)
+WEIGHT_ITERATIONS = 20
 #: the FRF fit trusts no bin better than this relative standard deviation: the sampled-data and
 #: leakage errors of a measured FRF are of this order (noise-free data have a coherence of 1)
 FRF_FLOOR = 1.0e-3
@@ -216,8 +219,10 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
                          weighted: bool = False) -> LinearFit:
     """Least squares with its statistics (module docstring). ``blocks`` labels each row with its
     equation group (a degree of freedom); ``weighted`` divides each group by the standard deviation
-    of its ordinary residual, ``sigma_j^2 = ||e_j||^2 / (r_j - p_j)`` with ``p_j`` the parameters
-    present in the group (Gautier's weighted least squares).
+    of its residual, ``sigma_j^2 = ||e_j||^2 / (r_j - p_j)`` with ``p_j`` the parameters present in
+    the group (Gautier's weighted least squares), starting from the ordinary residual and
+    re-weighting until the weights settle: one re-weighting is not enough when a group is far
+    noisier than the others (their ordinary fit spoils every group's residual).
     """
     rows, count = w.shape
     if rows <= count:
@@ -226,21 +231,22 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
     estimate, *_ = np.linalg.lstsq(w, y, rcond=None)
     weights = None
     if weighted and blocks is not None:
-        residual = y - w @ estimate
         labels = np.unique(blocks)
+        index = np.searchsorted(labels, blocks)
+        present = [int(np.count_nonzero(np.any(w[blocks == label] != 0.0, axis=0))) for label in labels]
+        sizes = np.bincount(index)
         weights = np.ones(labels.size)
-        sigmas = []
-        for i, label in enumerate(labels):
-            rows_j = blocks == label
-            present = int(np.count_nonzero(np.any(w[rows_j] != 0.0, axis=0)))
-            dof = max(int(rows_j.sum()) - present, 1)
-            sigmas.append(math.sqrt(float(residual[rows_j] @ residual[rows_j]) / dof))
-        floor = 1e-12 * max(max(sigmas), 1e-300)
-        for i, label in enumerate(labels):
-            weights[i] = 1.0 / max(sigmas[i], floor)
-        row_weight = weights[np.searchsorted(labels, blocks)]
-        ww, yw = w * row_weight[:, None], y * row_weight
-        estimate, *_ = np.linalg.lstsq(ww, yw, rcond=None)
+        for _ in range(WEIGHT_ITERATIONS):
+            residual = y - w @ estimate
+            squares = np.bincount(index, weights=residual**2)
+            sigmas = np.sqrt(squares / np.maximum(sizes - np.array(present), 1))
+            sigmas = np.maximum(sigmas, 1e-12 * max(float(sigmas.max()), 1e-300))
+            previous, weights = weights, 1.0 / sigmas
+            row_weight = weights[index]
+            ww, yw = w * row_weight[:, None], y * row_weight
+            estimate, *_ = np.linalg.lstsq(ww, yw, rcond=None)
+            if np.allclose(weights / weights[0], previous / previous[0], rtol=1e-3):
+                break
     else:
         ww, yw = w, y
     _identifiable(ww, names)
@@ -249,6 +255,28 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
     sigma2 = float(residual_w @ residual_w) / (rows - count)
     covariance = sigma2 * np.linalg.inv(ww.T @ ww)
     return LinearFit(estimate, covariance, y - w @ estimate, math.sqrt(sigma2), condition, weights)
+
+
+def residual_correlation(residual: np.ndarray, blocks: np.ndarray | None = None) -> float:
+    """Lag-1 autocorrelation of a residual in time order (within each block of rows) [-]."""
+    labels = np.zeros(residual.size, dtype=int) if blocks is None else blocks
+    products, squares = 0.0, 0.0
+    for label in np.unique(labels):
+        e = residual[labels == label]
+        e = e - e.mean()
+        products += float(e[1:] @ e[:-1])
+        squares += float(e @ e)
+    return products / squares if squares > 0 else 0.0
+
+
+def correlation_note(rho: float) -> str | None:
+    """A warning when the residual is far from white: the standard deviations (which assume white
+    residuals) then understate the uncertainty, for an AR(1) residual by ``sqrt((1 + rho)/(1 - rho))``."""
+    if rho <= 0.5:
+        return None
+    factor = math.sqrt((1 + rho) / (1 - rho)) if rho < 1 else math.inf
+    return (f"the residual is correlated from sample to sample (lag-1 autocorrelation {rho:.3f}): the standard deviations "
+            f"assume a white residual and understate the uncertainty, by about {factor:.3g} times for such a residual")
 
 
 # ----------------------------------------------------------------------------- output error
@@ -296,7 +324,10 @@ def nonlinear_least_squares(residual: Callable[[np.ndarray], np.ndarray], start:
                             max_evaluations: int = 60) -> NonlinearFit:
     """Minimise ``||residual(theta)||^2`` within the bounds by ``scipy.optimize.least_squares``
     (trust-region reflective), the parameters scaled by their start values, the sensitivities by
-    forward differences of relative size ``step``; the statistics of the module docstring."""
+    forward differences of relative size ``step``; the statistics of the module docstring. It stops
+    when the cost or the scaled parameters change by less than ``tolerance`` (relative); the
+    gradient test is off, since its absolute threshold stops small-residual fits far from their
+    minimum (measured: a noise-free 5M4S fit stopped 2 % away)."""
     from scipy.optimize import least_squares
 
     start = np.asarray(start, dtype=float)
@@ -317,7 +348,7 @@ def nonlinear_least_squares(residual: Callable[[np.ndarray], np.ndarray], start:
     lo, hi = lower / scale, upper / scale
     z0 = np.clip(z0, np.nextafter(lo, np.inf), np.nextafter(hi, -np.inf))
     outcome = least_squares(scaled, z0, bounds=(lo, hi), method="trf", x_scale=1.0, diff_step=step, ftol=tolerance,
-                            xtol=tolerance, gtol=tolerance, max_nfev=max(2, max_evaluations // (start.size + 1)))
+                            xtol=tolerance, gtol=None, max_nfev=max(2, max_evaluations // (start.size + 1)))
     estimate = outcome.x * scale
     jacobian = outcome.jac / scale[None, :]
     r = outcome.fun

@@ -753,6 +753,9 @@ class IdentifyProcessingSpec:
     decimate: int = spec("Parallel filtering and decimation: each column of the observation matrix and the measured forces "
                          "pass SciPy's decimation filter (Chebyshev I, order 8, zero phase, cut-off 0.8 times the new "
                          "Nyquist frequency) and one sample in this many is kept (1: none).", default=1, minimum=1)
+    min_speed: float | None = spec("Drop the samples (after decimation) where a friction contact slides slower than this "
+                                   "[m/s or rad/s]: at rest and at reversals friction is not the sign law of the model.",
+                                   default=None, quantity=True, minimum=0.0, exclusive=True, default_doc="keep every sample")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -766,7 +769,7 @@ class OutputErrorSpec:
     max_evaluations: int = spec("Largest number of simulations (sensitivities included).", default=60, minimum=2)
     step: float = spec("Relative finite-difference step of the sensitivities (larger than the effect of the "
                        "encoder quantization on the simulation).", default=1e-3, minimum=0.0, exclusive=True)
-    tolerance: float = spec("Stop when the relative change of the cost or of the parameters is below this.", default=1e-6,
+    tolerance: float = spec("Stop when the relative change of the cost or of the parameters is below this.", default=1e-5,
                             minimum=0.0, exclusive=True)
 
 
