@@ -438,6 +438,12 @@ def idim_ls(case: Case, spec, *, estimation: Record, validation: Record | None, 
     parameters = tuple(EstimatedParameter(n, float(v), float(s), float(i), float(lo), float(hi), unit, ok)
                        for n, v, s, i, lo, hi, unit, ok in zip(names, fit.estimate, std, initial, lower, upper, units, writable))
     notes = _bound_notes(parameters)
+    if weighting == "ordinary" and equations.dof > 1:
+        spread = [float(np.std(fit.residual[equations.blocks == j])) for j in range(equations.dof)]
+        if max(spread) > 1.5 * min(spread):  # the pooled standard deviation then misstates one by 20 % or more
+            notes += ("the degrees of freedom's residuals differ (standard deviations "
+                      + ", ".join(f"{d} {s:.3g}" for d, s in zip(system.linear.dof_names, spread))
+                      + "): ordinary least squares pools them, so its standard deviations are off; use weighting: weighted",)
     rho = residual_correlation(fit.residual, equations.blocks)
     if correlation_note(rho):
         notes += (correlation_note(rho),)

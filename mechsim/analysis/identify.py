@@ -91,7 +91,9 @@ def decimate(values: np.ndarray, factor: int) -> np.ndarray:
     """Parallel filtering and decimation along axis 0: ``scipy.signal.decimate`` (Chebyshev I,
     order 8, 0.05 dB ripple, cut-off 0.8 of the new Nyquist frequency, forward and backward),
     keeping samples 0, factor, 2*factor, ... (MATLAB's ``decimate`` keeps the last sample instead;
-    on EMPS that moves the estimates by less than 0.03 %)."""
+    on EMPS that moves the estimates by less than 0.03 %). The pass band ripples between 1 and
+    -0.1 dB (0.05 dB each way); every column and the forces see the same gain, so the estimates
+    do not."""
     if factor <= 1:
         return values
     from scipy import signal

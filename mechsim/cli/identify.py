@@ -65,7 +65,8 @@ def write_identified(case, result, output: Path) -> None:
     if case.path is None:
         raise click.UsageError("-o needs a case read from a file")
     values = identified_values(result, case, case.analyses.identify)
-    text = set_values(case.path.read_text(encoding="utf-8"), case, values, digits=10)
+    text = set_values(case.path.read_text(encoding="utf-8"), case, values, digits=17)  # exact: a quantized loop feels 1e-10
+    output.parent.mkdir(parents=True, exist_ok=True)  # (relative data paths are checked through it)
     text = relocated(text, case, output.parent)
     case_from_text(text, str(output), path=output.resolve())
     write_text_atomic(output, text)

@@ -152,6 +152,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         tuning=case_result.results.get("tune"),
         torque_speed=case_result.results.get("torque_speed"),
         comparison=case_result.results.get("compare"),
+        identification=case_result.results.get("identify"),
         measurement=case.spec.measurement,
         figures=figures,
         wall_times=case_result.wall_times,
@@ -195,6 +196,11 @@ def build_figures(case_result) -> dict[str, str]:
             out[f"compare_{name}"] = fig.to_svg(fig.comparison_signal(comparison, signal))
             if signal.tube_lower is not None:
                 out[f"tube_{name}"] = fig.to_svg(fig.tube_plot(signal))
+    identification = case_result.results.get("identify")
+    if identification is not None:
+        from .identify_figures import identification_figures
+
+        out.update(identification_figures(identification))
     reductions = case_result.results.get("reduce")
     if reductions is not None:
         for index, result in enumerate(reductions.results):

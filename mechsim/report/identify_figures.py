@@ -1,0 +1,93 @@
+"""Figures of the identification section of the report (``mechsim identify``, ``analyses.identify``):
+the fit on each record with its residual, and the correlation of the estimates.
+
+Kept apart from :mod:`mechsim.report.figures` so the report layout can change around it; each
+function takes the result objects of :mod:`mechsim.analysis.identify` and returns a Figure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .figures import COLOURS, _pyplot, envelope, to_svg
+
+
+def record_fit(record, method: str):
+    """Measured and estimated over time with the residual below (IDIM-LS, output error), or the
+    measured and fitted frequency response with its coherence (FRF)."""
+    if np.iscomplexobj(record.measured):
+        return _frequency_fit(record)
+    plt = _pyplot()
+    channels = len(record.channels)
+    figure, axes = plt.subplots(2 * channels, 1, figsize=(7.0, 2.6 * channels + 0.6), sharex=True, squeeze=False,
+                                height_ratios=[2.0, 1.0] * channels, layout="constrained")
+    estimated = "estimated (inverse model)" if method == "idim-ls" else "simulated"
+    for i, (channel, unit) in enumerate(zip(record.channels, record.units)):
+        top, bottom = axes[2 * i, 0], axes[2 * i + 1, 0]
+        top.plot(*envelope(record.axis, record.measured[:, i]), color=COLOURS["measured"], linewidth=1.1, label="measured")
+        top.plot(*envelope(record.axis, record.estimated[:, i]), color=COLOURS["simulated"], linewidth=0.9, linestyle="--",
+                 label=estimated)
+        top.set_ylabel(f"{channel} [{unit}]")
+        top.legend(fontsize=7, loc="best")
+        bottom.plot(*envelope(record.axis, record.residual[:, i]), color=COLOURS["limit"], linewidth=0.7)
+        bottom.axhline(0.0, color="black", linewidth=0.6)
+        bottom.set_ylabel(f"residual [{unit}]")
+    axes[0, 0].set_title(f"{record.name} record: relative error {100 * record.relative_error:.4g} %")
+    axes[-1, 0].set_xlabel(record.axis_label)
+    return figure
+
+
+def _frequency_fit(record):
+    plt = _pyplot()
+    figure, (magnitude, phase, coherence) = plt.subplots(3, 1, figsize=(7.0, 6.0), sharex=True, height_ratios=(2.0, 1.3, 0.9),
+                                                         layout="constrained")
+    f = record.axis
+    h, g = record.measured[:, 0], record.estimated[:, 0]
+    unit = record.units[0]
+    magnitude.loglog(f, np.abs(h), color=COLOURS["measured"], linewidth=1.1, label="measured (H1)")
+    magnitude.loglog(f, np.abs(g), color=COLOURS["simulated"], linewidth=0.9, linestyle="--", label="fitted model")
+    magnitude.loglog(f, np.abs(h - g), color=COLOURS["limit"], linewidth=0.7, label="|measured − fitted|")
+    magnitude.set_ylabel(f"|{record.channels[0]}| [{unit}]")
+    magnitude.legend(fontsize=7, loc="best")
+    magnitude.set_title(f"{record.name} record: relative error {100 * record.relative_error:.4g} %")
+    phase.semilogx(f, np.degrees(np.unwrap(np.angle(h))), color=COLOURS["measured"], linewidth=1.1)
+    phase.semilogx(f, np.degrees(np.unwrap(np.angle(g))), color=COLOURS["simulated"], linewidth=0.9, linestyle="--")
+    phase.set_ylabel("phase [deg]")
+    if record.coherence is not None:
+        coherence.semilogx(f, record.coherence, color=COLOURS["reference"], linewidth=0.9)
+    coherence.set_ylabel("coherence [-]")
+    coherence.set_ylim(0.0, 1.05)
+    coherence.set_xlabel(record.axis_label)
+    return figure
+
+
+def correlation_map(result):
+    """The correlation matrix of the estimates as a heat map, each cell labelled."""
+    plt = _pyplot()
+    correlation = result.correlation
+    n = correlation.shape[0]
+    size = min(7.0, 2.2 + 0.55 * n)
+    figure, axis = plt.subplots(figsize=(size + 1.2, size), layout="constrained")
+    image = axis.imshow(correlation, vmin=-1.0, vmax=1.0, cmap="RdBu_r")
+    labels = [f"{i + 1}" for i in range(n)]
+    axis.set_xticks(range(n), labels)
+    axis.set_yticks(range(n), labels)
+    axis.grid(False)
+    for i in range(n):
+        for j in range(n):
+            value = correlation[i, j]
+            axis.text(j, i, f"{value:.2f}", ha="center", va="center", fontsize=7,
+                      color="white" if abs(value) > 0.6 else "black")
+    figure.colorbar(image, ax=axis, shrink=0.8, label="correlation [-]")
+    axis.set_title("correlation of the estimates (numbers as in the parameter table)", fontsize=8)
+    return figure
+
+
+def identification_figures(result) -> dict[str, str]:
+    """Every figure of the identification section, as inline SVG keyed by name."""
+    out = {"identify_estimation": to_svg(record_fit(result.estimation, result.method))}
+    if result.validation is not None:
+        out["identify_validation"] = to_svg(record_fit(result.validation, result.method))
+    if len(result.parameters) > 1:
+        out["identify_correlation"] = to_svg(correlation_map(result))
+    return out

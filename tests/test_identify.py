@@ -1,0 +1,257 @@
+"""mechsim identify: the EMPS benchmark's published IDIM-LS results, output error (DIDIM), the CAN
+capture, the written-back case, the JSON document, and bad input."""
+
+import json
+
+import numpy as np
+import pytest
+
+import mechsim
+from mechsim.case import case_from_text, load_case
+from mechsim.case.paths import get_value, set_values
+from mechsim.errors import AnalysisError, CaseError
+from tests.conftest import CASES, ROOT
+
+REFERENCE = json.loads((ROOT / "tests" / "data" / "emps" / "EMPS_reference_values.json").read_text(encoding="utf-8"))
+EMPS = CASES / "emps_identify.yaml"
+OFFSET = "analyses.simulate[estimation].disturbances[offset].signal.value"
+MASS, VISCOUS, COULOMB = "model.bodies[load].mass", "model.friction[load].viscous", "model.friction[load].coulomb"
+
+
+@pytest.fixture(scope="module")
+def emps():
+    return mechsim.identify(load_case(EMPS))
+
+
+def test_emps_idim_ls_matches_the_published_estimates(emps):
+    """Janot, Gautier, Brunot (2019), section 3.4, with the paper's processing (Butterworth 4 at
+    100 Hz forward and backward, central differences, 49 samples dropped, decimation by 10).
+    Tolerances of issue 15: 0.5 % on M and Fc, 1 % on Fv and the offset (MATLAB's decimate is not
+    SciPy's). The paper's offset is ours with the opposite sign (ours acts on the load)."""
+    published = REFERENCE["IDIM_LS_published"]
+    np.testing.assert_allclose(emps[MASS].value, published["M1"][0], rtol=0.005)
+    np.testing.assert_allclose(emps[COULOMB].value, published["FC1"][0], rtol=0.005)
+    np.testing.assert_allclose(emps[VISCOUS].value, published["FV1"][0], rtol=0.01)
+    np.testing.assert_allclose(-emps[OFFSET].value, published["OF1"][0], rtol=0.01)
+    np.testing.assert_allclose(emps.condition_number, published["cond"], rtol=1e-3)
+    # the residual here is 1 % larger than the paper's (measured: 109.8 N against 108.76 N), so the
+    # relative error, the standard deviations and the relative standard deviations are too
+    np.testing.assert_allclose(emps.relative_error * 100, published["relerr_pct"], rtol=0.015)
+    np.testing.assert_allclose(emps.residual_norm, published["error_norm"], rtol=0.015)
+    for path, key in ((MASS, "M1"), (VISCOUS, "FV1"), (COULOMB, "FC1"), (OFFSET, "OF1")):
+        np.testing.assert_allclose(emps[path].std, published[key][1], rtol=0.02)
+        np.testing.assert_allclose(emps[path].relative_std_percent, published[key][2], rtol=0.02)
+    assert emps.samples == 2480 and emps.method == "idim-ls"
+    assert [p.unit for p in emps.parameters] == ["kg", "N*s/m", "N", "N"]
+
+
+def test_emps_cross_validation_on_the_pulses_record(emps):
+    """The paper's Script_IDIM_LS_CTV on DATA_EMPS_PULSES: relative error 5.9824 %, cond 26.0217,
+    error norm 169.4876."""
+    published = REFERENCE["IDIM_LS_cross_validation_pulses"]
+    np.testing.assert_allclose(emps.validation.relative_error * 100, published["relerr_pct"], rtol=0.005)
+    np.testing.assert_allclose(emps.validation.condition_number, published["cond"], rtol=1e-3)
+    np.testing.assert_allclose(emps.validation.residual_norm, published["error_norm"], rtol=0.005)
+
+
+def _without_offset(case):
+    """The case with the offset neither unknown nor present: the paper's asymmetric model has none
+    (with Fc+ and Fc- it would be their common part)."""
+    spec = case.analyses.identify
+    unknowns = [{"path": p.path, "bounds": list(p.bounds)} for p in spec.parameters if p.path != OFFSET]
+    return set_values(case, {"analyses.identify.parameters": unknowns, OFFSET: 0.0})
+
+
+def test_emps_asymmetric_friction_matches_the_published_estimates():
+    """EMPS paper section 4.2 (Script_IDIM_LS_Asym_Fric): M 95.1540, Fv+ 166.7061, Fc+ 20.1440,
+    Fv- 240.4236, Fc- 20.6277, relative error 3.1117 %, cond 26.0197; standard deviations 0.0827,
+    1.2326, 0.1088, 1.2346, 0.1091 as printed there. The residual is 2.4 % larger here than the
+    paper's (84.9 N against 82.88 N), and the relative error and standard deviations with it."""
+    result = mechsim.identify(_without_offset(load_case(EMPS)), friction="asymmetric")
+    published = REFERENCE["IDIM_LS_asymmetric_friction"]
+    expected = {MASS: (published["M1"], 0.0827, 0.005), VISCOUS + "+": (published["FV1p"], 1.2326, 0.01),
+                COULOMB + "+": (published["FC1p"], 0.1088, 0.005), VISCOUS + "-": (published["FV1m"], 1.2346, 0.01),
+                COULOMB + "-": (published["FC1m"], 0.1091, 0.005)}
+    assert set(result.names) == set(expected)
+    for path, (value, std, rtol) in expected.items():
+        np.testing.assert_allclose(result[path].value, value, rtol=rtol)
+        np.testing.assert_allclose(result[path].std, std, rtol=0.03)
+    np.testing.assert_allclose(result.relative_error * 100, published["relerr_pct"], rtol=0.03)
+    np.testing.assert_allclose(result.condition_number, published["cond"], rtol=1e-3)
+    assert not any(p.writable for p in result.parameters if p.path.endswith(("+", "-")))
+
+
+def test_asymmetric_friction_with_an_offset_is_not_identifiable():
+    with pytest.raises(AnalysisError, match="not identifiable.*act together"):
+        mechsim.identify(load_case(EMPS), friction="asymmetric")
+
+
+def test_the_can_capture_gives_the_mat_estimates(emps):
+    """The estimation record read from the CAN capture (BLF, DBC; vir rounded to 1 mV there) gives
+    the estimates of the .mat record to 1e-4 (measured: at most 3.1e-5, the offset's), a
+    hundredth of their standard deviations."""
+    text = EMPS.read_text(encoding="utf-8")
+    can = (CASES / "emps_can.yaml").read_text(encoding="utf-8")
+    section = can[can.index("measurement:"):can.index("# The paper's numbers")]
+    section = section.replace("    velocity: {source: EMPS_FEEDBACK.position, derive: velocity, filter: {order: 4, cutoff: 100 Hz}}\n", "")
+    section = section.replace("    acceleration: {source: EMPS_FEEDBACK.position, derive: acceleration, filter: {order: 4, cutoff: 100 Hz}}\n", "")
+    section = section.replace("  merge: nearest\n", "  merge: nearest\n  run: estimation\n")
+    case = case_from_text(text[:text.index("\nmeasurement:")] + "\n" + section, str(CASES / "emps_identify_can.yaml"),
+                          path=CASES / "emps_identify_can.yaml")
+    assert case.spec.measurement.file.endswith(".blf")
+    result = mechsim.identify(case)
+    for mat, blf in zip(emps.parameters, result.parameters):
+        np.testing.assert_allclose(blf.value, mat.value, rtol=1e-4)
+        assert abs(blf.value - mat.value) < 0.01 * mat.std
+        np.testing.assert_allclose(blf.std, mat.std, rtol=1e-3)
+    np.testing.assert_allclose(result.relative_error, emps.relative_error, rtol=1e-3)
+
+
+def test_the_written_case_validates_and_reproduces_the_fit(tmp_path, cli, emps):
+    written = tmp_path / "out" / "emps_identified.yaml"
+    result = cli("identify", EMPS, "-o", written, "--json")
+    assert result.exit_code == 0, result.output
+    document = json.loads(result.stdout)
+    text = written.read_text(encoding="utf-8")
+    assert text.count("#") == EMPS.read_text(encoding="utf-8").count("#")  # comments kept
+    case = load_case(written)
+    for path, entry in document["parameters"].items():
+        np.testing.assert_allclose(get_value(case, path), entry["value"], rtol=1e-9)
+    np.testing.assert_allclose(get_value(case, "analyses.simulate[validation].disturbances[offset].signal.value"),
+                               document["parameters"][OFFSET]["value"], rtol=1e-9)  # the tied path too
+    again = mechsim.identify(case)
+    # the identified values, evaluated without estimating anything, give the reported fit
+    np.testing.assert_allclose(again.estimation.initial_relative_error, emps.relative_error, rtol=1e-8)
+    np.testing.assert_allclose(again.validation.initial_relative_error, emps.validation.relative_error, rtol=1e-8)
+    np.testing.assert_allclose([p.value for p in again.parameters], [p.value for p in emps.parameters], rtol=1e-9)
+
+
+def test_the_json_document_is_the_issue_s(cli, emps):
+    result = cli("identify", EMPS, "--json")
+    assert result.exit_code == 0
+    document = json.loads(result.stdout)
+    assert set(document) == {"case", "method", "parameters", "condition_number", "relative_error", "validation"}
+    assert document["case"] == "emps_identify" and document["method"] == "idim-ls"
+    assert list(document["parameters"]) == [MASS, VISCOUS, COULOMB, OFFSET]  # the paths as the case writes them
+    for entry in document["parameters"].values():
+        assert set(entry) == {"value", "std", "relative_std_percent", "unit"}
+    assert set(document["validation"]) == {"relative_error"}
+    np.testing.assert_allclose(document["relative_error"], emps.relative_error, rtol=1e-12)
+    np.testing.assert_allclose(document["parameters"][MASS]["value"], emps[MASS].value, rtol=1e-12)
+
+
+def test_the_table_names_each_unknown_with_unit_and_errors(cli):
+    result = cli("identify", EMPS)
+    assert result.exit_code == 0
+    out = result.stdout
+    assert "IDIM-LS, 2480 equations, condition number 25.99" in out
+    assert "model.bodies[load].mass" in out and " kg" in out
+    assert "relative error: estimation 4.124 %" in out and "validation 5.996 %" in out
+
+
+@pytest.mark.slow
+def test_emps_output_error_improves_the_simulated_force(tmp_path, cli):
+    """DIDIM from the IDIM-LS estimates: the closed-loop simulation's force error falls (measured:
+    4.569 % with the IDIM-LS estimates, 4.562 % after; the paper's Simulink model gives 5.848 %
+    with its IDIM-LS estimates). The written case's comparison reproduces the fit."""
+    case = load_case(EMPS)
+    written = tmp_path / "emps_didim.yaml"
+    result = cli("identify", EMPS, "--method", "output-error", "-o", written, "--json")
+    assert result.exit_code == 0, result.output
+    document = json.loads(result.stdout)
+    assert document["method"] == "output-error"
+    oe = mechsim.identify(case, method="output-error")
+    start = oe.estimation.initial_relative_error
+    assert oe.relative_error < start
+    np.testing.assert_allclose([start, oe.relative_error], [0.04569, 0.04562], atol=2e-5)
+    assert oe.options["converged"] and oe.evaluations <= case.analyses.identify.output_error.max_evaluations
+    np.testing.assert_allclose(document["relative_error"], oe.relative_error, rtol=1e-9)
+    comparison = mechsim.compare(load_case(written))
+    np.testing.assert_allclose(comparison.signals["force"].metrics["relative_error"], oe.relative_error, rtol=1e-6)
+
+
+# ----------------------------------------------------------------------------- bad input
+def _write(tmp_path, text: str, name="case.yaml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _emps_variant(tmp_path, old: str, new: str):
+    text = EMPS.read_text(encoding="utf-8").replace("data/", str(CASES / "data") + "/")
+    assert old in text
+    return _write(tmp_path, text.replace(old, new))
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('{path: "model.bodies[load].mass", bounds: [1 kg, 1000 kg]}', '{path: "model.bodies[lod].mass"}',
+     "analyses.identify.parameters[0].path: model.bodies has no item labelled 'lod'; labels: load"),
+    ('{path: "model.bodies[load].mass", bounds: [1 kg, 1000 kg]}', '{path: "model.bodies[load].mass", bounds: [1 N, 1000 N]}',
+     "analyses.identify.parameters[0].bounds[0]: has the dimension of N, expected kg"),
+    ('{path: "model.bodies[load].mass", bounds: [1 kg, 1000 kg]}', '{path: "model.bodies[load].mass", bounds: [100 kg, 1000 kg]}',
+     "the case's value of model.bodies[load].mass (80 kg) is outside the bounds [100, 1000]"),
+    ('{path: "model.bodies[load].mass", bounds: [1 kg, 1000 kg]}', '{path: "model.bodies[load].name"}',
+     "model.bodies[load].name is 'load': not a number to estimate"),
+    ('{path: "model.friction[load].coulomb", bounds: [0, 200 N]}', '{path: "model.bodies[load].mass"}',
+     "model.bodies[load].mass is already an unknown"),
+    ("    method: idim-ls\n", "    method: frf\n", "method frf needs an frf section"),
+    ("    method: idim-ls\n", "    method: idim-ls\n    signals: [position, torque]\n", "'torque' is not one of measurement.signals"),
+])
+def test_bad_identify_sections_are_located(tmp_path, cli, old, new, message):
+    path = _emps_variant(tmp_path, old, new)
+    result = cli("identify", path)
+    assert result.exit_code == 2
+    assert f"{path}:" in result.stderr and message in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_non_linear_unknown_is_refused_by_idim_ls(tmp_path):
+    """A backlash width enters the inverse model non-linearly: IDIM-LS says so (with the key's line)."""
+    from tests.identify_synthetic import two_mass
+
+    model = two_mass(0.0).replace("damping: 15 N*s/m}", "damping: 15 N*s/m, backlash: 1 mm}")
+    path = _write(tmp_path, "t,x_motor,x_load,force\n" + "".join(f"{k * 1e-3},{k * 1e-5},0.0,1.0\n" for k in range(400)),
+                  "record.csv")
+    case = _write(tmp_path, "name: nonlinear\n" + model + f"""analyses:
+  simulate: {{duration: 0.4 s}}
+  identify:
+    parameters: [{{path: "model.couplings[k_belt].backlash"}}]
+measurement:
+  file: {path}
+  signals: {{x_motor: {{source: x_motor}}, x_load: {{source: x_load}}, force: {{source: force}}}}
+""")
+    with pytest.raises(CaseError, match=r"parameters\[0\].path: the inverse dynamic model is not linear in "
+                                        r"model.couplings\[k_belt\].backlash: IDIM-LS cannot estimate it"):
+        mechsim.identify(case)
+
+
+def test_idim_ls_needs_every_degree_of_freedom(tmp_path):
+    from tests.identify_synthetic import two_mass
+
+    path = _write(tmp_path, "t,x_motor,force\n" + "".join(f"{k * 1e-3},{k * 1e-6},1.0\n" for k in range(400)), "record.csv")
+    case = _write(tmp_path, "name: underdetermined\n" + two_mass(0.0) + f"""analyses:
+  simulate: {{duration: 0.4 s}}
+  identify:
+    parameters: [{{path: "model.bodies[motor].mass"}}]
+measurement:
+  file: {path}
+  signals: {{x_motor: {{source: x_motor}}, force: {{source: force}}}}
+""")
+    with pytest.raises(CaseError, match="IDIM-LS needs the positions of all 2 degrees of freedom .* use output-error or frf"):
+        mechsim.identify(case)
+
+
+def test_the_report_has_the_identification_section(tmp_path, bundled_result):
+    from mechsim.pipeline import write_outputs
+
+    result = bundled_result("emps_identify")
+    assert result.identify is result.results["identify"]
+    write_outputs(result, tmp_path / "emps_identify")
+    html = (tmp_path / "emps_identify" / "report.html").read_text(encoding="utf-8")
+    section = html[html.index('<section id="identification">'):]
+    assert "model.bodies[load].mass" in section and "4.124" in section and "5.996" in section
+    assert section.count("<svg") == 3  # estimation fit, validation fit, correlation map
+    for name in ("identify_parameters", "identify_correlation", "identify_estimation", "identify_validation"):
+        assert (tmp_path / "emps_identify" / f"{name}.csv").is_file()
+    summary = json.loads((tmp_path / "emps_identify" / "summary.json").read_text(encoding="utf-8"))
+    np.testing.assert_allclose(summary["analyses"]["identify"]["parameters"][MASS]["value"], result.identify[MASS].value)
