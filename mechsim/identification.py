@@ -339,13 +339,15 @@ def _stack(values: np.ndarray, factor: int) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True, eq=False)
 class _Equations:
+    """The stacked, decimated IDIM equations ``W theta ~ y`` of one record, degree of freedom by
+    degree of freedom (``blocks``)."""
+
     w: np.ndarray  # (rows, p)
     y: np.ndarray  # (rows,)  W theta ~ y
     measured: np.ndarray  # (rows,) the measured generalised forces
     blocks: np.ndarray
     time: np.ndarray  # decimated time
     dof: int
-    cond: float | None = None
 
 
 def _friction_rates(system, data: InverseModelData) -> np.ndarray:
@@ -539,13 +541,21 @@ def output_error(case: Case, spec, *, estimation: Record, validation: Record | N
                                                                  "the start from IDIM-LS failed: see above, or set start: initial")]) from None
         start = np.array([p.value for p in first.parameters])
         notes.append("started from the IDIM-LS estimates: " + ", ".join(f"{p.path} = {p.value:.6g} {p.unit}" for p in first.parameters))
+    for record in (estimation, validation):
+        if record is not None and (record.spec.align != "none" or record.spec.trigger is not None):
+            raise CaseError([case.problem(f"{record.key}.{'trigger' if record.spec.trigger else 'align'}",
+                                          "output error compares at the measurement's time_offset; align and trigger would move "
+                                          "the time base with every simulation: set time_offset instead")])
     lower = np.array([u.lower for u in unknown])
     upper = np.array([u.upper for u in unknown])
     outside = (start <= lower) | (start >= upper)
     if np.any(outside):
         notes.append("start values moved inside their bounds: " + ", ".join(u.path for u, o in zip(unknown, outside) if o))
+        span = upper - lower
+        inset = np.where(np.isfinite(span), 1e-6 * span, 1e-6 * np.maximum(np.abs(start), 1.0))
+        start = np.clip(start, lower + inset, upper - inset)
     measured = _prepared(estimation, names)
-    keep0, _ = simulated_record(case, estimation, names)
+    keep0, _ = simulated_record(substituted(case, unknown, start), estimation, names)
     norms = {n: float(np.linalg.norm(measured[n][keep0])) for n in names}
     scale = 1.0 / math.sqrt(len(names))
 

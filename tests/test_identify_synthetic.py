@@ -222,3 +222,19 @@ def test_the_bundled_5m4s_records_are_what_the_generator_makes(tmp_path):
 def test_two_mass_helper_case_is_valid():
     case = mechsim.case_from_text("name: x\n" + textwrap.dedent(two_mass()))
     assert mechsim.build_system(case).linear.n_dof == 2
+
+
+def test_output_error_recovers_a_backlash_width(tmp_path):
+    """A 1 mm dead zone in the belt: not linear in the inverse model (IDIM-LS refuses it), found by
+    output error from the motor force alone, with the belt's stiffness and the load's mass."""
+    model = two_mass(3.0, "0.2 ms").replace("damping: 15 N*s/m}", "damping: 15 N*s/m, backlash: 1 mm}")
+    run = TWO_MASS_RUN.replace("DURATION", "2 s")
+    experiment(tmp_path, model, run, {"x_load": "x_load", "force": "force"})
+    truth = {"model.couplings[k_belt].backlash": 1e-3, "model.couplings[k_belt].stiffness": 2e4, "model.bodies[load].mass": 5.0}
+    ident = ("method: output-error\noutput_error: {start: initial}\nsignals: [force]\n"
+             + parameters_yaml(truth, {k: 1.2 for k in truth}, bounds=True))
+    signals = "file: record.csv\nrun: experiment\nsignals:\n  x_load: {source: x_load, unit: m}\n  force: {source: force, unit: N}\n"
+    result = mechsim.identify(identification_case(tmp_path, model, run, signals, ident))
+    assert result[next(iter(truth))].unit == "m"
+    found = _check(result, truth, noisy=False)
+    assert max(abs(e) for e, _ in found.values()) < 1e-4

@@ -225,6 +225,13 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
     the group (Gautier's weighted least squares), starting from the ordinary residual and
     re-weighting until the weights settle: one re-weighting is not enough when a group is far
     noisier than the others (their ordinary fit spoils every group's residual).
+
+    >>> import numpy as np
+    >>> t = np.arange(6.0)
+    >>> e = 0.1 * np.array([1, -2, 1, 1, -2, 1])  # orthogonal to t and to 1
+    >>> fit = linear_least_squares(np.column_stack([t, np.ones(6)]), 2.0 * t + 1.0 + e, names=("slope", "intercept"))
+    >>> [round(float(x), 6) for x in fit.estimate], round(fit.sigma**2, 6)  # y = 2 t + 1; sigma^2 = |e|^2 / (6 - 2)
+    ([2.0, 1.0], 0.03)
     """
     rows, count = w.shape
     if rows <= count:

@@ -12,6 +12,15 @@ from mechsim.analysis.identify import (decimate, derivatives, element_modes, est
 from mechsim.errors import AnalysisError
 
 
+def test_doctests_run():
+    import doctest
+
+    from mechsim.analysis import identify
+
+    result = doctest.testmod(identify)
+    assert result.attempted > 0 and result.failed == 0
+
+
 def _problem(seed, rows=400, sigma=0.3):
     rng = np.random.default_rng(seed)
     w = np.column_stack([rng.standard_normal(rows), np.sin(np.arange(rows) / 7.0), np.ones(rows)])
