@@ -151,9 +151,12 @@ def modal_form(model: SecondOrderModel, *, rigid_body_modes: int | None = None, 
         b_i = np.vstack([np.zeros((1, gb.shape[1])), gb[i][None, :]])
         c_i = np.column_stack([c_eta[:, i], c_deta[:, i]])
         if not result.modes[i].rigid_body:
-            stable_a.append(a_i)
+            # states (w eta, eta'): the block [[0, w], [-w, -c]] is nearly normal for light damping, where the
+            # companion form [[0, 1], [-w^2, -c]] is far from it (its 2x2 Gramians then ill-conditioned)
+            w = omega[i]
+            stable_a.append(np.array([[0.0, w], [-w, -diagonal[i]]]))
             stable_b.append(b_i)
-            stable_c.append(c_i)
+            stable_c.append(np.column_stack([c_eta[:, i] / w, c_deta[:, i]]))
             padded.append(False)
             continue
         c_rigid = diagonal[i]

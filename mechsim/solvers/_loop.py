@@ -3,7 +3,7 @@
 Compiled with numba when it is installed (see :mod:`._jit`); without it the same functions run as
 plain Python, correct but ~100x slower. The inputs are grouped in named tuples of arrays
 (:data:`Settings`, :data:`PlantArrays`, :class:`~mechsim.models.elements.ElementTables`,
-:data:`ModeTables`, :data:`Control`, :data:`Signals`, :data:`Work`, :data:`Records`), filled by
+:data:`ModeTables`, :data:`Control`, :data:`Signals`, :data:`Work`, :data:`RecordArrays`), filled by
 :mod:`mechsim.solvers.sampled`. Nothing here knows an element kind: elements are read through
 their generated tables (affine force per mode, held modes, guards and their targets, power laws).
 
@@ -62,8 +62,8 @@ Work = namedtuple("Work", ["xw", "xn", "mode", "locked", "status", "holding", "m
 Work.__doc__ = """The loop's state between calls: xw = [x, w], xn the next state, element modes, locked (1: a
 chattering held element kept held for the rest of a sample), status (int64, the W_* entries); and
 scratch: holding (E or 1,) holding forces, mask (E or 1,) int64 crossed guards."""
-Records = namedtuple("Records", ["xw", "modes", "internals"])
-Records.__doc__ = """Every recorded tick: [x, w], element modes, controller internals (INTERNALS)."""
+RecordArrays = namedtuple("RecordArrays", ["xw", "modes", "internals"])
+RecordArrays.__doc__ = """Every recorded tick: [x, w], element modes, controller internals (INTERNALS)."""
 
 # what ended a call of run_loop
 DONE, NEED_TABLES, CHATTER, NOT_FINITE = 0, 1, 2, 3
@@ -436,7 +436,7 @@ def advance_rk4(x, w, mode, locked, span, substeps, plant, el, status):
     mask = np.zeros(max(count, 1), dtype=np.int64)
     step = span / substeps
     t = 0.0
-    while t < span * (1.0 - 1e-12):
+    while t < span * (1.0 - 1e-12):  # what is left after the last step is rounding, not a step
         dt = min(step, span - t)
         _rk4(x, w, mode, locked, dt, plant, el, xn, k1, k2, k3, k4, tmp, holding)
         if count == 0 or not violations_now(xn, w, mode, locked, plant, el, f, holding, mask):
@@ -446,14 +446,14 @@ def advance_rk4(x, w, mode, locked, span, substeps, plant, el, status):
             continue
         lo = 0.0
         hi = dt
-        for _ in range(60):
+        for _ in range(60):  # 60 halvings reach the 1e-13 relative resolution below from any start
             mid = 0.5 * (lo + hi)
             _rk4(x, w, mode, locked, mid, plant, el, xn, k1, k2, k3, k4, tmp, holding)
             if not violations_now(xn, w, mode, locked, plant, el, f, holding, mask):
                 lo = mid
             else:
                 hi = mid
-            if hi - lo <= 1e-13 * span:
+            if hi - lo <= 1e-13 * span:  # event time to ~100 x machine precision of the sample
                 break
         _rk4(x, w, mode, locked, hi, plant, el, xn, k1, k2, k3, k4, tmp, holding)
         for i in range(n):
