@@ -331,6 +331,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         targets=target_text(tuning.targets) if tuning is not None and tuning.targets else "",
         torque_speed=case_result.results.get("torque_speed"),
         comparison=comparison,
+        identification=case_result.results.get("identify"),
         measurement=case.spec.measurement,
         figures=figures,
         wall_times=case_result.wall_times,
@@ -386,6 +387,12 @@ def build_figures(case_result) -> dict[str, list[str]]:
             add(f"compare_{name}", fig.comparison_signal(comparison, signal))
             if signal.tube_lower is not None:
                 add(f"tube_{name}", fig.tube_plot(signal))
+    identification = results.get("identify")
+    if identification is not None:
+        from .identify_figures import identification_figures
+
+        for name, figure in identification_figures(identification).items():
+            add(name, figure)
     reductions = results.get("reduce")
     if reductions is not None:
         # one figure of each kind for all reductions of the model: they share the full model, and
