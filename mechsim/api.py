@@ -125,12 +125,18 @@ def reduce(case: Case | str | os.PathLike, *, method: str, order: int | None = N
     modal, lumping; exactly one of ``order``, ``tol``, ``fmax`` [Hz] or ``merge``).
     ``responses``: also the frequency and step responses of both models (for plots)."""
     from .case.schema import ReduceSpec
+    from .errors import ArgumentError
     from .pipeline import build_system as build
+    from .pipeline import reduction_problem, run_step
     from .reduction import reduce_system
 
     case = _case(case)
-    return reduce_system(build(case), case.model, ReduceSpec(method=method, order=order, tol=tol, fmax=fmax, merge=merge),
-                         responses=responses)
+    spec = ReduceSpec(method=method, order=order, tol=tol, fmax=fmax, merge=merge)
+    system = build(case)
+    problem = reduction_problem(system, spec)
+    if problem is not None:
+        raise ArgumentError(*problem)
+    return run_step("reduce", lambda: reduce_system(system, case.model, spec, responses=responses))
 
 
 def frequency_analysis(case: Case | str | os.PathLike, *, loops: tuple[str, ...] | None = None) -> FrequencyResult:

@@ -31,8 +31,13 @@ CASE_SUFFIXES = (".yaml", ".yml")
 
 def summary_checks(summary: dict | None) -> list[dict]:
     """Acceptance checks as a case's summary.json has them: signal, metric, value, limit, passed."""
-    return [{"signal": signal, **check} for signal, entry in ((summary or {}).get("comparison") or {}).items()
-            for check in entry.get("checks", ())]
+    checks = [{"signal": signal, **check} for signal, entry in ((summary or {}).get("comparison") or {}).items()
+              for check in entry.get("checks", ())]
+    coverage = (summary or {}).get("coverage")
+    if coverage:  # the measurement's coverage of the simulated span (issue 18)
+        checks.append({"signal": "measurement", "metric": "overlap_fraction", "value": coverage["overlap"],
+                       "limit": coverage["min_overlap"], "relation": ">=", "passed": coverage["passed"]})
+    return checks
 
 
 @dataclass(frozen=True)

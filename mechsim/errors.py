@@ -72,6 +72,18 @@ class ModelError(MechsimError):
     exit_code = EXIT_BAD_INPUT
 
 
+class ArgumentError(MechsimError):
+    """A value given to a command or an API function (not read from the case file) does not fit
+    the case, e.g. a reduced order above the model's order. ``name`` is the argument."""
+
+    exit_code = EXIT_BAD_INPUT
+
+    def __init__(self, name: str, message: str):
+        self.name = name
+        self.message = message
+        super().__init__(f"{name}: {message}")
+
+
 class AnalysisError(MechsimError):
     """An analysis could not produce a trustworthy result (infeasible tuning, solver failure)."""
 

@@ -193,10 +193,53 @@ def _simulate(case: Case, system: System, spec, earlier: dict, progress=None) ->
     return SimulationSet(results)
 
 
+def reduction_problem(system: System, spec) -> tuple[str, str] | None:
+    """Why a reduction of ``system`` as ``spec`` asks for the impossible, as (key, sentence), or
+    None. Checked before any reduction runs: an order at or above the model's is bad input, and a
+    model with no stable part has nothing balanced truncation could reduce."""
+    import numpy as np
+
+    from .models.linear import SecondOrderModel
+
+    linear = system.linear
+    second_order = isinstance(linear, SecondOrderModel)
+    states = 2 * linear.n_dof if second_order else linear.order
+    if spec.method in ("balanced", "balanced-dc"):
+        if spec.order is not None and spec.order >= states:
+            return "order", (f"order {spec.order} is not below the model's {states} states, so there is nothing to reduce; "
+                             f"choose an order below {states}")
+        damping = None
+        if second_order:
+            damping = linear.damping.toarray() if hasattr(linear.damping, "toarray") else linear.damping
+        if damping is not None and not np.any(damping):
+            return "method", ("the model has no damping (no coupling damping, no viscous friction), so every mode is undamped: "
+                              "balanced truncation keeps such marginal modes exactly, which leaves it nothing to reduce; add "
+                              "damping to the model or use the modal method")
+    elif spec.method == "modal" and spec.order is not None:
+        modes = linear.n_dof if second_order else states
+        what = "modes" if second_order else "states"
+        if spec.order >= modes:
+            return "order", (f"{spec.order} {what} kept of the model's {modes}: modal truncation would keep every "
+                             f"{what[:-1]}; choose from 1 to {modes - 1}" if modes > 1 else
+                             f"the model has a single {what[:-1]}: there is nothing for modal truncation to drop")
+    elif spec.method == "lumping":
+        if second_order and linear.n_dof < 2:
+            return "method", "the model has a single degree of freedom: there is nothing to lump"
+    return None
+
+
 def _reduce(case: Case, system: System, specs, earlier: dict) -> ReductionSet:
+    from .errors import CaseError
     from .reduction import reduce_system
     from .reduction.base import ReductionSet
 
+    problems = []
+    for i, spec in enumerate(specs):
+        found = reduction_problem(system, spec)
+        if found is not None:
+            problems.append(case.problem(f"analyses.reduce[{i}].{found[0]}", found[1]))
+    if problems:
+        raise CaseError(problems)
     return ReductionSet(tuple(reduce_system(system, case.model, spec) for spec in specs))
 
 
@@ -260,7 +303,8 @@ def read_case_measurement(case: Case):
                  for p in spec.pdo)
     return read_measurement(case.resolve(spec.file), measurement_sources(spec), database=case.resolve(spec.dbc) if spec.dbc else None,
                             pdos=pdos, time=spec.time, separator=spec.separator, decimal=spec.decimal,
-                            allow_gaps=spec.allow_gaps, time_base=spec.base_signal, merge=spec.merge)
+                            allow_gaps=spec.allow_gaps, time_base=spec.base_signal, merge=spec.merge,
+                            allow_truncated=spec.allow_truncated)
 
 
 def acceptance_limits(case: Case) -> dict:
@@ -310,12 +354,22 @@ def _compare(case: Case, system: System, spec, earlier: dict) -> ComparisonResul
     trigger = (spec.trigger.signal, spec.trigger.level, spec.trigger.edge, spec.trigger.at) if spec.trigger else None
     result = compare(measurement.time, measured, run.time, simulated, run=run_name, file=spec.file, time_offset=spec.time_offset,
                      align=spec.align, align_signal=spec.align_signal, max_shift=spec.max_shift, trigger=trigger,
-                     window=spec.window, grid=spec.grid, acceptance=acceptance_limits(case))
-    if measurement.notes:
-        import dataclasses
+                     window=spec.window, grid=spec.grid, acceptance=acceptance_limits(case), min_overlap=spec.min_overlap)
+    import dataclasses
 
-        result = dataclasses.replace(result, notes=measurement.notes + result.notes)
-    return result
+    resolved = outside_case_folder(case, spec.file)
+    notes = measurement.notes + ((f"measurement read from {resolved}, outside the case's folder",) if resolved else ())
+    return dataclasses.replace(result, notes=notes + result.notes, resolved_file=resolved)
+
+
+def outside_case_folder(case: Case, relative: str) -> str | None:
+    """The resolved path of a file the case names, when it lies outside the case's folder (an
+    absolute path, or ``..`` out of it): reports say where such data came from."""
+    import os
+
+    target = os.path.realpath(case.resolve(relative))
+    folder = os.path.realpath(case.base_dir)
+    return None if os.path.commonpath([target, folder]) == folder else target
 
 
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
@@ -339,12 +393,39 @@ def analysis_spec(case: Case, name: str):
 
 def run_analysis(name: str, case: Case, system: System, spec, earlier: dict | None = None, **options) -> AnalysisResult:
     """One analysis of a case with the given settings (numerical failures become AnalysisError)."""
+    return run_step(name, lambda: ANALYSES[name](case, system, spec, earlier if earlier is not None else {}, **options))
+
+
+def run_step(name: str, step: Callable[[], AnalysisResult]) -> AnalysisResult:
+    """Run one analysis: numerical failures inside libraries become an AnalysisError saying which
+    analysis failed, and their RuntimeWarnings (overflow, invalid values) do not reach the user
+    as raw lines: a result built on such a warning is not trusted."""
+    import warnings
+
     try:
-        return ANALYSES[name](case, system, spec, earlier if earlier is not None else {}, **options)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            return step()
     except MechsimError:
         raise
-    except (ArithmeticError, ValueError, RuntimeError) as exc:  # numerical failures inside libraries
-        raise AnalysisError(f"{name} analysis failed: {exc}") from exc
+    except (ArithmeticError, ValueError, RuntimeError, MemoryError, RuntimeWarning) as exc:  # numerical failures inside libraries
+        raise AnalysisError(f"{name} analysis failed: {describe_failure(exc)}") from exc
+
+
+def describe_failure(exc: BaseException) -> str:
+    """A numerical library's failure in words a user can act on."""
+    text = str(exc)
+    if isinstance(exc, MemoryError):
+        return "it needs more memory than this machine has; the model or the run is too large (check sizes and durations)"
+    if isinstance(exc, (OverflowError, FloatingPointError)) or "overflow" in text or "out of range" in text:
+        return "a number overflowed (the model's magnitudes are too far apart or too large); check its values and units"
+    if "invalid value" in text or "infs or NaNs" in text or "NaN" in text:
+        return "the computation produced values that are not numbers (an overflow or 0/0 on the way); check the model's values and units"
+    if "divide by zero" in text or "division by zero" in text or "singular" in text.lower():
+        return "a matrix of the model is singular (a zero mass, a free body with no stiffness where one is needed, or a zero gain)"
+    if "zero-size array" in text or "empty" in text:
+        return "a step had nothing to work on (an empty set of modes, poles or samples)"
+    return text
 
 
 def run_case(case: Case, *, only: tuple[str, ...] | None = None, progress: Callable[[str], None] | None = None) -> CaseResult:
@@ -384,6 +465,8 @@ def summary(case_result: CaseResult) -> dict:
     if comparison is not None:
         document["status"] = "passed" if comparison.passed else "failed"
         document["comparison"] = {name: s.to_dict() for name, s in comparison.signals.items()}
+        if comparison.coverage is not None:
+            document["coverage"] = comparison.coverage.to_dict()
         document["failures"] = [c.message for c in comparison.failures()]
     return document
 

@@ -250,6 +250,59 @@ def _checks(name: str, values: dict[str, float], limits: Limits | None) -> tuple
 
 
 # --------------------------------------------------------------------------------- result
+MIN_OVERLAP = 0.95  # default least fraction of the simulated span the measurement must cover
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """How much of the simulation the measurement covers: the compared span (measured, after the
+    time offset, within the simulation and the window) against the simulated span (within the
+    window). Acceptance fails below ``min_overlap``, whatever the error metrics say: errors on a
+    fraction of the run say nothing about the rest.
+
+    Attributes
+    ----------
+    compared : tuple of float
+        Start and end of the compared span [s of simulation time].
+    reference : tuple of float
+        The span the measurement should cover: the simulated span, within the window [s].
+    measured : tuple of float
+        The measurement's own span after the time offset [s].
+    samples : int
+        Samples compared (on the common time base).
+    overlap : float
+        (compared end - start) / (reference end - start), a fraction.
+    min_overlap : float
+        The acceptance threshold (a fraction).
+    """
+
+    compared: tuple[float, float]
+    reference: tuple[float, float]
+    measured: tuple[float, float]
+    samples: int
+    overlap: float
+    min_overlap: float = MIN_OVERLAP
+
+    @property
+    def check(self) -> Check:
+        return Check("measurement", "overlap_fraction", self.overlap, self.min_overlap, False)
+
+    @property
+    def passed(self) -> bool:
+        return self.check.passed
+
+    @property
+    def sentence(self) -> str:
+        span = self.reference[1] - self.reference[0]
+        return (f"compared {self.compared[1] - self.compared[0]:.6g} s ({self.compared[0]:.6g} s to {self.compared[1]:.6g} s, "
+                f"{self.samples} samples) of the {span:.6g} s simulated ({self.reference[0]:.6g} s to {self.reference[1]:.6g} s): "
+                f"{100 * self.overlap:.4g} % covered by the measurement (acceptance needs at least {100 * self.min_overlap:.4g} %)")
+
+    def to_dict(self) -> dict:
+        return {"compared_s": list(self.compared), "reference_s": list(self.reference), "measured_s": list(self.measured),
+                "samples": self.samples, "overlap": self.overlap, "min_overlap": self.min_overlap, "passed": self.passed}
+
+
 @dataclass(frozen=True, eq=False)
 class SignalComparison:
     """One signal on the common time base, its metrics and its acceptance checks."""
@@ -296,10 +349,14 @@ class ComparisonResult:
     window: tuple[float, float]  # compared span of simulation time [s]
     signals: dict[str, SignalComparison]
     notes: tuple[str, ...] = field(default=())
+    coverage: Coverage | None = None  # None: built by hand without one
+    resolved_file: str | None = None  # where the measurement was read, when outside the case's folder
 
     @property
     def checks(self) -> tuple[Check, ...]:
-        return tuple(c for s in self.signals.values() for c in s.checks)
+        """Every acceptance check: each signal's, then the measurement's coverage of the run."""
+        own = (self.coverage.check,) if self.coverage is not None else ()
+        return tuple(c for s in self.signals.values() for c in s.checks) + own
 
     @property
     def passed(self) -> bool:
@@ -309,8 +366,9 @@ class ComparisonResult:
         return tuple(c for c in self.checks if not c.passed)
 
     def to_dict(self) -> dict:
-        return {"run": self.run, "file": self.file, "time_offset_s": self.time_offset, "offset_method": self.offset_method,
-                "window_s": list(self.window), "passed": self.passed, "notes": list(self.notes),
+        return {"run": self.run, "file": self.file, "resolved_file": self.resolved_file, "time_offset_s": self.time_offset,
+                "offset_method": self.offset_method, "window_s": list(self.window), "passed": self.passed,
+                "coverage": self.coverage.to_dict() if self.coverage is not None else None, "notes": list(self.notes),
                 "signals": {name: s.to_dict() for name, s in self.signals.items()}}
 
     def summary_table(self):
@@ -345,11 +403,14 @@ def compare(measured_time: np.ndarray, measured: dict[str, tuple[np.ndarray, str
             simulated: dict[str, tuple[np.ndarray, str]], *, run: str = "run", file: str = "", time_offset: float = 0.0,
             align: str = "none", align_signal: str | None = None, max_shift: float = 1.0,
             trigger: tuple[str, float, str, float] | None = None, window: tuple[float, float] | None = None,
-            grid: str = "measured", acceptance: dict[str, Limits] | None = None) -> ComparisonResult:
+            grid: str = "measured", acceptance: dict[str, Limits] | None = None,
+            min_overlap: float = MIN_OVERLAP) -> ComparisonResult:
     """Compare measured signals (already prepared, in SI on ``measured_time`` from 0) with the
     simulated signals of the same names.
 
     ``trigger`` is (signal, level, edge, at): the first crossing is moved to simulation time ``at``.
+    ``min_overlap``: the least fraction of the simulated span (within the window) the measurement
+    must cover for the comparison to pass (:class:`Coverage`).
     """
     acceptance = acceptance or {}
     names = list(measured)
@@ -397,4 +458,13 @@ def compare(measured_time: np.ndarray, measured: dict[str, tuple[np.ndarray, str
             values["tube_outside_fraction"] = float(np.mean((s_common < lower) | (s_common > upper)))
         results[name] = SignalComparison(name, sim_unit or unit, time, y_common, s_common, values,
                                          _checks(name, values, limits), lower, upper)
-    return ComparisonResult(run, file, offset, method, (float(time[0]), float(time[-1])), results, tuple(notes))
+    reference = (float(simulated_time[0]), float(simulated_time[-1]))
+    if window is not None:
+        reference = (max(reference[0], window[0]), min(reference[1], window[1]))
+    length = reference[1] - reference[0]
+    overlap = float(min(1.0, max(0.0, (stop - start) / length))) if length > 0 else 1.0
+    coverage = Coverage((float(start), float(stop)), reference, (float(t_meas[0]), float(t_meas[-1])), int(time.size), overlap,
+                        min_overlap)
+    if not coverage.passed:
+        notes.append("the measurement covers too little of the simulation: " + coverage.sentence)
+    return ComparisonResult(run, file, offset, method, (float(time[0]), float(time[-1])), results, tuple(notes), coverage)

@@ -408,7 +408,13 @@ def analysis_grid(cascade: Cascade, points: int = 2500) -> np.ndarray:
     """Log grid from well below the slowest to the Nyquist frequency (or far above the fastest pole)."""
     poles = np.linalg.eigvals(cascade.a)
     magnitude = np.abs(poles)
-    magnitude = magnitude[magnitude > 1e-8 * magnitude.max()] if magnitude.size else np.array([1.0])
+    magnitude = magnitude[magnitude > 1e-8 * magnitude.max()] if magnitude.size else np.array([])
+    if not magnitude.size:  # every plant pole at s = 0 (free masses, no friction, no actuator lag)
+        if cascade.dt is None:
+            raise AnalysisError("the plant's poles are all at s = 0 (free bodies without friction or actuator lag) and the "
+                                "controller is continuous, so the loops have no frequency scale to analyse them on; give "
+                                "the actuator a time_constant, the model friction, or the controller a sample_time")
+        magnitude = np.array([math.pi / cascade.dt * 1e-6])  # the sample rate sets the scale
     low = max(magnitude.min() / 1000, 1e-4)
     high = math.pi / cascade.dt * (1 - 1e-9) if cascade.dt is not None else magnitude.max() * 100
     grid = np.geomspace(low, high, points)

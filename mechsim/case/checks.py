@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..io.formats import CAN_LOG_SUFFIXES, MEASUREMENT_SUFFIXES
+from ..io.formats import CAN_LOG_SUFFIXES, MEASUREMENT_SUFFIXES, file_problem
 from ..units import check_dimension
 from .fields import Context
 from .schema import GROUND, CaseSpec, LumpedModelSpec, simulation_runs
@@ -53,8 +53,9 @@ def check_model_file(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> Non
         return
     target = Path(spec.model.file).expanduser()
     target = target if target.is_absolute() else base_dir / target
-    if not target.is_file():
-        ctx.error("model.file", f"data file not found: {target}")
+    problem = file_problem(target, "data file not found")
+    if problem:
+        ctx.error("model.file", problem)
     elif target.suffix.lower() not in (".mat", ".npz"):
         ctx.error("model.file", f"a state-space model is read from .mat or .npz, not {target.suffix!r}")
 
@@ -85,8 +86,9 @@ def _check_measurement(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> N
                 continue
             target = Path(relative).expanduser()
             target = target if target.is_absolute() else base_dir / target
-            if not target.is_file():
-                ctx.error(f"measurement.{key}", f"file not found: {target}")
+            problem = file_problem(target)
+            if problem:
+                ctx.error(f"measurement.{key}", problem)
     if not m.signals:
         ctx.error("measurement.signals", "name at least one signal to compare")
     signals = set(m.signals)
@@ -247,8 +249,9 @@ def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None
             if signal is not None and signal.type == "table" and base_dir is not None:
                 target = Path(signal.file).expanduser()
                 target = target if target.is_absolute() else base_dir / target
-                if not target.is_file():
-                    ctx.error(f"{key}.file", f"data file not found: {target}")
+                problem = file_problem(target, "data file not found")
+                if problem:
+                    ctx.error(f"{key}.file", problem)
         for what in ("position", "velocity"):
             for body in getattr(run.initial, what):
                 if lumped and body not in bodies:
@@ -271,6 +274,8 @@ def _check_lumped(model: LumpedModelSpec, ctx: Context) -> None:
     topology, issues = resolve_topology(model, prefix="model")
     for path, message in issues:
         ctx.error(path, message)
+    if topology is not None:
+        _check_magnitudes(model, topology, ctx)
     kinds = {b.name: ("linear" if b.mass is not None else "torsional") for b in model.bodies}
     for i, c in enumerate(model.couplings):
         path = f"model.couplings[{i}]"
@@ -309,3 +314,34 @@ def _ratio_dimension(result_kind: str, coordinate_kind: str) -> str:
         # m/m and rad/rad are dimensionless; rad/m is 1/m
         return "dimensionless" if result_kind == coordinate_kind else "inverse_length"
     return "length"  # m/rad
+
+
+# the largest entry of M, D or K (SI) the builder may form: beyond, the state matrix k/m and the
+# eigen-solvers overflow
+_MAX_ENTRY = 1e250
+
+
+def _check_magnitudes(model: LumpedModelSpec, topology, ctx: Context) -> None:
+    """Each body's reflected inertia and each coupling's and friction's share of M, D and K (the
+    builder's ``value * g_i * g_j``) stays a finite double far from overflow; the key is named."""
+    def factor(body: str) -> float:
+        return 0.0 if body == GROUND else topology.factor_of_body[body]
+
+    for i, body in enumerate(model.bodies):
+        value = body.mass if body.mass is not None else body.inertia
+        if value is not None and body.name in topology.factor_of_body and value * factor(body.name) ** 2 > _MAX_ENTRY:
+            ctx.error(f"model.bodies[{i}]", f"reflected {'mass' if body.mass is not None else 'inertia'} "
+                      f"{value * factor(body.name) ** 2:.3g} overflows what mechsim computes with; check the magnitudes")
+    for i, c in enumerate(model.couplings):
+        g = max(abs(c.ratio[0] * factor(c.between[0])), abs(c.ratio[1] * factor(c.between[1])))
+        for key in ("stiffness", "damping"):
+            value = getattr(c, key)
+            if value and (g * g > _MAX_ENTRY or value * g * g > _MAX_ENTRY):
+                ctx.error(f"model.couplings[{i}].{key}", f"{key} {value:g} through the ratio {g:.3g} gives "
+                          f"{value * g * g:.3g}, beyond what mechsim computes with; check the ratio and the units")
+    for i, f in enumerate(model.friction):
+        bodies = (f.body,) if f.body is not None else f.between
+        g = max(abs(factor(b)) for b in bodies)
+        if f.viscous and f.viscous * g * g > _MAX_ENTRY:
+            ctx.error(f"model.friction[{i}].viscous", f"viscous friction {f.viscous:g} reflected through the factor "
+                      f"{g:.3g} is beyond what mechsim computes with")

@@ -43,6 +43,14 @@ class _Invalid:
 
 INVALID: Any = _Invalid()
 
+# Every number of a case, in SI units, is 0 or within these magnitudes. Nothing in a drive train
+# is larger than 1e60 or smaller than 1e-60 in SI (the observable universe is 1e27 m across, a
+# proton 1e-15 m), and the builders multiply a few such numbers (a reflected inertia is m R^2, a
+# state matrix holds k / m): within these bounds a product of five stays a finite double, where
+# a radius of 1e308 m overflowed the first square.
+MAX_MAGNITUDE = 1e60
+MIN_MAGNITUDE = 1e-60
+
 
 def spec(
     doc: str,
@@ -252,6 +260,11 @@ def _parse_number(node: Node, path: str, ctx: Context, meta: dict) -> Any:
     if not math.isfinite(value):
         ctx.error(path, f"must be a finite number, got {node.value!r}", node.line)
         return INVALID
+    if value != 0 and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+        given = f"{node.value!r} is {value:g} in SI units," if isinstance(node.value, str) else f"{value:g} is"
+        ctx.error(path, f"{given} outside the magnitudes mechsim computes with "
+                        f"({MIN_MAGNITUDE:g} <= |value| <= {MAX_MAGNITUDE:g}, or 0)", node.line)
+        return INVALID
     return _check_bounds(value, path, ctx, meta, node.line)
 
 
@@ -377,6 +390,13 @@ def parse_object(cls: type, node: Node, path: str, ctx: Context) -> Any:
         else:
             values[f.name] = value
     for group in getattr(cls, "__exactly_one__", ()):
+        for k in group:
+            child = node.get(k)
+            if isinstance(child, Scalar) and child.value is None and not child.quoted:
+                # ``inertia: null`` is not "no inertia": the body would have neither mass nor inertia
+                ctx.error(f"{path}.{k}" if path else k, f"must not be null; give exactly one of "
+                          f"{', '.join(repr(g) for g in group)} with a value", node.key_line(k))
+                ok = False
         given = [k for k in group if k in node.entries]
         if len(given) != 1:
             what = "none" if not given else " and ".join(repr(g) for g in given)

@@ -675,6 +675,12 @@ class MeasurementSpec:
     separator: str | None = spec("CSV field separator.", default=None, default_doc="detected")
     decimal: str = spec("CSV decimal mark.", default=".")
     allow_gaps: bool = spec("Interpolate over missing values (else a gap is an error).", default=False)
+    allow_truncated: bool = spec("Compare what a truncated log holds (a BLF whose header announces more than the file "
+                                 "has), with a note in the report naming the fraction read; else a truncated log is an error.",
+                                 default=False)
+    min_overlap: float = spec("Least fraction of the simulated span (within window) the measurement must cover for "
+                              "acceptance ('95 %' or 0.95).", dimension="dimensionless", default=0.95, minimum=0.0,
+                              maximum=1.0)
     base_signal: str | None = spec("CAN: signal whose message frames give the common time base.", default=None, default_doc="the first signal")
     merge: Literal["previous", "linear", "nearest"] = spec(
         "CAN: how other messages' values are put on that time base: the last value received, linear between frames, "

@@ -18,6 +18,12 @@ from .schema import GROUND, CouplingSpec, LumpedModelSpec
 
 Issue = tuple[str, str]
 
+# Largest (smallest) kinematic factor of a chain of rigid transmissions: the reflected inertia
+# m * factor**2 and a coupling's k * factor**2 then stay finite doubles for any body and
+# coupling values the schema admits (magnitudes up to 1e60, mechsim.case.fields).
+MAX_FACTOR = 1e100
+MIN_FACTOR = 1e-100
+
 
 @dataclass(frozen=True)
 class Topology:
@@ -125,19 +131,25 @@ def resolve_topology(spec: LumpedModelSpec, prefix: str = "model") -> tuple[Topo
             key = next(k for k in ("gear_ratio", "radius", "pitch", "factor") if getattr(t, k) is not None)
             issues.append((f"{path}.{key}", problem))
             continue
-        driver_of[t.driven] = (t.driver, factor)
+        driver_of[t.driven] = (t.driver, factor, i)
 
     root_of: dict[str, str] = {}
     factor_of: dict[str, float] = {}
     for body in names:
         chain, factor, current = [body], 1.0, body
         while current in driver_of:
-            current, step = driver_of[current][0], driver_of[current][1]
+            current, step, index = driver_of[current]
             factor *= step
             if current in chain:
                 issues.append((f"{prefix}.transmissions", f"rigid transmissions form a loop through {' -> '.join(chain + [current])}"))
                 break
             chain.append(current)
+            if not MIN_FACTOR <= abs(factor) <= MAX_FACTOR:
+                # the reflected inertia is factor**2 times the body's: it must stay a finite double
+                issues.append((f"{prefix}.transmissions[{index}]", f"the rigid transmissions from {current!r} to {body!r} "
+                               f"multiply to a kinematic factor of {factor:.3g}, beyond {MAX_FACTOR:g} (or below "
+                               f"{MIN_FACTOR:g}): the reflected inertia would overflow; check the ratios and units"))
+                break
         root_of[body], factor_of[body] = current, factor
 
     for i, c in enumerate(spec.couplings):

@@ -13,12 +13,14 @@ from ..errors import EXIT_ANALYSIS_FAILED, CaseError, MechsimError
 T = TypeVar("T")
 
 
-def report_error(error: MechsimError) -> None:
+def report_error(error: MechsimError, *, writes: bool = True) -> None:
+    """Print an error for the user; ``writes``: the command would have written results."""
     if isinstance(error, CaseError):
         for problem in error.problems:
             click.echo(str(problem), err=True)
         count = len(error.problems)
-        click.echo(f"mechsim: {count} problem{'s' if count != 1 else ''} found; no results were written", err=True)
+        outcome = "; no results were written" if writes else ""
+        click.echo(f"mechsim: {count} problem{'s' if count != 1 else ''} found{outcome}", err=True)
     else:
         click.echo(f"mechsim: error: {error}", err=True)
 

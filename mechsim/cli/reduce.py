@@ -47,8 +47,13 @@ def reduce(case: str, method: str, order, tol, fmax, merge, as_json: bool, outpu
     if output is not None and output.suffix.lower() in (".yaml", ".yml") and method != "lumping":
         raise click.BadParameter("a .yaml output is a lumped case file: only --method lumping makes one", param_hint="-o")
     groups = tuple(tuple(name.strip() for name in group.split(",") if name.strip()) for group in merge) or None
+    from ..errors import ArgumentError
+
     loaded = api.load_case(case)
-    result = api.reduce(loaded, method=method, order=order, tol=tol, fmax=fmax, merge=groups, responses=False)
+    try:
+        result = api.reduce(loaded, method=method, order=order, tol=tol, fmax=fmax, merge=groups, responses=False)
+    except ArgumentError as error:  # an option that does not fit this case's model: a usage error
+        raise click.BadParameter(error.message, param_hint=f"--{error.name}") from None
     if output is not None:
         write_reduced(result, output, loaded)
     if as_json:

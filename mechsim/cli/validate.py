@@ -34,7 +34,7 @@ def validate(cases: tuple[str, ...], as_json: bool) -> None:
             report.append({"file": path, "valid": False, "problems": [
                 {"line": p.line, "key": p.path, "message": p.message} for p in error.problems]})
             if not as_json:
-                report_error(error)
+                report_error(error, writes=False)  # validate never writes results
             continue
         report.append({"file": path, "valid": True, "name": case.name, "problems": []})
         if not as_json:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -84,17 +85,35 @@ class Measurement:
         return pd.DataFrame(data).set_index("time [s]")
 
 
-def _si(values: np.ndarray, source: Source, header_unit: str | None, path) -> tuple[np.ndarray, Dimension | None]:
-    """Scaled, offset and converted to SI; the dimension when a unit is known (else None)."""
+# largest magnitude of a measured value in SI (the bound of case-file numbers, mechsim.case.fields):
+# beyond it the error metrics' squares overflow
+MAX_VALUE = 1e60
+
+
+def _si(values: np.ndarray, source: Source, header_unit: str | None, path, first_line: int = 0,
+        what: str = "sample") -> tuple[np.ndarray, Dimension | None]:
+    """Scaled, offset and converted to SI; the dimension when a unit is known (else None).
+
+    The result is checked, not only the raw values: a raw 1e308 times a scale of 35 is no longer
+    a number. ``first_line``: file line of sample 0 (text files), for the message."""
     unit = source.unit or header_unit
-    values = values * source.scale + source.offset
-    if not unit:
-        return values, None
-    try:
-        factor, dimension = unit_factor(unit)
-    except UnitError as exc:
-        raise DataError(path, f"signal {source.name!r}: {exc}") from None
-    return values * factor, dimension
+    factor, dimension = 1.0, None
+    if unit:
+        try:
+            factor, dimension = unit_factor(unit)
+        except UnitError as exc:
+            raise DataError(path, f"signal {source.name!r}: {exc}") from None
+    with np.errstate(over="ignore", invalid="ignore"):
+        converted = (np.asarray(values, dtype=float) * source.scale + source.offset) * factor
+        bad = np.nonzero(~(np.abs(converted) <= MAX_VALUE))[0]
+    if bad.size:
+        i = int(bad[0])
+        how = f" with scale {source.scale:g}" + (f", offset {source.offset:g}" if source.offset else "") + (
+            f" and unit {unit}" if unit else "")
+        raise DataError(path, f"signal {source.name!r} ({source.source}): {what} {i + 1} is {values[i]!r} in the file, "
+                              f"{converted[i]:g} in SI{how}: not a plausible measured value (|value| <= {MAX_VALUE:g})",
+                        line=first_line + i if first_line else 0)
+    return converted, dimension
 
 
 def _check_time(time: np.ndarray, path, what: str = "row", first_line: int = 0) -> None:
@@ -158,14 +177,15 @@ def read_table_measurement(path: Path, sources: list[Source], *, time: str | Non
                 raise DataError(path, f"{s.source!r} has {values.size} samples, the time {t.size}")
             signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, None, path)
         return Measurement(str(path), t - t[0], signals, units, float(t[0]))
+    import io
+
     import pandas as pd
 
+    text = _csv_text(path)
+    _check_csv_layout(text, path, separator, decimal)
     try:
-        frame = pd.read_csv(path, sep=separator if separator else None, decimal=decimal, engine="python", skipinitialspace=True)
-    except FileNotFoundError:
-        raise DataError(path, "file not found") from None
-    except UnicodeDecodeError as exc:
-        raise DataError(path, f"not text in the expected encoding (byte {exc.start})") from None
+        frame = pd.read_csv(io.StringIO(text), sep=separator if separator else None, decimal=decimal, engine="python",
+                            skipinitialspace=True)
     except Exception as exc:  # pandas ParserError, EmptyDataError, csv.Error ...
         raise DataError(path, f"cannot read as CSV ({type(exc).__name__}): {str(exc).splitlines()[0] if str(exc) else ''}") from None
     columns = {}
@@ -185,7 +205,11 @@ def read_table_measurement(path: Path, sources: list[Source], *, time: str | Non
             raise DataError(path, f"time column: {exc}") from None
     bad = np.nonzero(~np.isfinite(t))[0]
     if bad.size:
-        raise DataError(path, f"time column is not a number at row {bad[0] + 1}", line=int(bad[0]) + 2)
+        cell = str(frame[header].iloc[int(bad[0])])
+        hint = ""
+        if decimal == "." and re.fullmatch(r"\s*[+-]?\d*,\d+(?:[eE][+-]?\d+)?\s*", cell):
+            hint = "; the file writes decimal commas: set measurement.decimal: ','"
+        raise DataError(path, f"time column is not a number at row {bad[0] + 1} ({cell!r}){hint}", line=int(bad[0]) + 2)
     _check_time(t, path, first_line=2)
     signals, units = {}, {}
     for s in sources:
@@ -193,8 +217,79 @@ def read_table_measurement(path: Path, sources: list[Source], *, time: str | Non
             raise DataError(path, f"no column {s.source!r} for signal {s.name!r} (columns: {', '.join(map(str, frame.columns))})")
         header, unit = columns[s.source]
         values = pd.to_numeric(frame[header], errors="coerce").to_numpy(dtype=float)
-        signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, unit, path)
+        signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, unit, path, first_line=2,
+                                             what="row")
     return Measurement(str(path), t - t[0], signals, units, float(t[0]))
+
+
+def _csv_text(path: Path) -> str:
+    """The text of a CSV file: UTF-8 (a byte-order mark dropped: Excel writes one), else an error
+    naming the line."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise DataError(path, f"cannot read: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise DataError(path, f"not UTF-8 text (byte {exc.start}); save the file as UTF-8", line=line) from None
+    if not text.strip():
+        raise DataError(path, "the file is empty (no header, no rows)")
+    return text
+
+
+def _check_csv_layout(text: str, path: Path, separator: str | None, decimal: str) -> None:
+    """A header without rows, and decimal commas among comma separators (which no reader can tell
+    apart), each with what to do."""
+    lines = [(i + 1, line) for i, line in enumerate(text.splitlines()) if line.strip()]
+    if len(lines) < 2:
+        raise DataError(path, "the file has a header but no data rows", line=lines[0][0] if lines else 0)
+    header_line, header = lines[0]
+    row_line, row = lines[1]
+    if separator in (None, ",") and header.count(",") and row.count(",") > header.count(","):
+        looks_decimal = re.search(r"\d,\d", row) is not None
+        if decimal == "," or (looks_decimal and separator is None and row.count(",") >= 2 * header.count(",") + 1):
+            raise DataError(path, f"row {row_line - 1} has {row.count(',') + 1} comma-separated fields, the header "
+                                  f"{header.count(',') + 1}: decimal commas between comma separators cannot be told apart; "
+                                  "export the file with ';' as separator (and set measurement.decimal: ',')", line=row_line)
+
+
+def library_says(library: str, exc: BaseException, limit: int = 160) -> str:
+    """A reading library's own words, labelled as its and kept short (control bytes escaped)."""
+    text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+    text = text.encode("unicode_escape").decode("ascii") if any(ord(c) < 32 for c in text) else text
+    if len(text) > limit:
+        text = text[:limit] + "..."
+    return f"{library}: {type(exc).__name__}: {text}" if text else f"{library}: {type(exc).__name__}"
+
+
+@contextlib.contextmanager
+def _asammdf_errors(path: Path):
+    """asammdf logs what it cannot read (with a traceback, on its own stderr handler) and goes on
+    with what it could: here those records are kept from the console and become one DataError."""
+    import logging
+
+    logger = logging.getLogger("asammdf")
+    records: list[logging.LogRecord] = []
+
+    class Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            records.append(record)
+
+    saved = (logger.handlers[:], logger.propagate)
+    keep = Keep(logging.ERROR)
+    logger.handlers[:] = [keep]
+    logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.handlers[:], logger.propagate = saved
+    if records:
+        first = records[0].getMessage().splitlines()[0]
+        reason = records[0].exc_info[1] if records[0].exc_info else None
+        detail = f"{first}" + (f" {type(reason).__name__}: {reason}" if reason is not None else "")
+        raise DataError(path, f"damaged MDF4 file (asammdf: {detail[:200]})")
 
 
 # --------------------------------------------------------------------------------- CAN
@@ -234,11 +329,12 @@ def iter_frames(path: Path):
         raise DataError(path, f"python-can reads no {suffix!r} CAN logs ({' '.join(sorted(MESSAGE_READERS))})")
     binary = issubclass(reader_class, can.io.generic.BinaryIOMessageReader)
     count = 0
+    guard = _asammdf_errors(path) if suffix == ".mf4" else contextlib.nullcontext()
     try:
         # our own handle, closed however the reader or the caller stops: python-can's readers
         # leave the file open when a damaged header makes their constructor raise. Text logs are
         # ASCII with comments in whatever code page the logger used: latin-1 reads every byte.
-        with open(path, "rb") if binary else open(path, encoding="latin-1", newline=None) as handle:
+        with guard, open(path, "rb") if binary else open(path, encoding="latin-1", newline=None) as handle:
             reader = reader_class(handle)
             for message in reader:
                 count += 1
@@ -249,7 +345,8 @@ def iter_frames(path: Path):
         raise
     except Exception as first:  # python-can raises anything from ValueError to struct.error and zlib.error
         if suffix != ".log" or count:
-            raise DataError(path, f"cannot read the CAN log ({type(first).__name__}): {first}", frame=count + 1) from None
+            raise DataError(path, f"the CAN log is damaged here or is not a {suffix} log ({library_says('python-can', first)})",
+                            frame=count + 1) from None
     from cantools.logreader import Parser
 
     try:
@@ -273,7 +370,8 @@ def iter_frames(path: Path):
     except DataError:
         raise
     except Exception as exc:
-        raise DataError(path, f"cannot read the CAN log ({type(exc).__name__}): {exc}", frame=count + 1) from None
+        raise DataError(path, f"the CAN log is damaged here or is not a candump log ({library_says('cantools', exc)})",
+                        frame=count + 1) from None
     if count == 0:
         raise DataError(path, "no CAN frames found (not a CAN log python-can or cantools can read)")
 
@@ -332,12 +430,15 @@ def _console_error_frames(path: Path) -> int:
 def _load_database(path: Path):
     import cantools
 
-    if not path.is_file():
-        raise DataError(path, "database file not found")
+    from .formats import file_problem
+
+    problem = file_problem(path, "database file not found")
+    if problem:
+        raise DataError(path, problem.replace(f"{path} ", "").replace(f": {path}", ""))
     try:
         return cantools.database.load_file(str(path), strict=False)
     except Exception as exc:  # cantools raises ParseError, UnsupportedDatabaseFormatError, ...
-        raise DataError(path, f"cannot read the CAN database ({type(exc).__name__}): {exc}") from None
+        raise DataError(path, f"cannot read the CAN database ({library_says('cantools', exc)})") from None
 
 
 MERGE_METHODS = ("previous", "linear", "nearest")
@@ -359,12 +460,42 @@ def _merge(base: np.ndarray, times: np.ndarray, values: np.ndarray, method: str)
     return values[np.where(nearer_left, left, right)]
 
 
+def blf_truncation(path: Path) -> str | None:
+    """Whether a BLF log is shorter than its header says, in words (None: complete, or a header
+    that gives no size, as a logger that never closed its file leaves it).
+
+    A BLF file header holds the file's size and its object count, written when the logger closes
+    the file; a copy cut short (a full disk, an interrupted transfer) keeps the header."""
+    import os
+
+    from can.io.blf import FILE_HEADER_STRUCT
+
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(FILE_HEADER_STRUCT.size)
+        size = os.path.getsize(path)
+    except OSError:
+        return None
+    if len(data) < FILE_HEADER_STRUCT.size:
+        return None  # too short to hold a header: the reader says what is wrong
+    header = FILE_HEADER_STRUCT.unpack(data)
+    if header[0] != b"LOGG" or header[10] <= size:
+        return None
+    return (f"the BLF header announces {header[10]} bytes and {header[12]} objects, the file has {size} bytes "
+            f"({100 * size / header[10]:.1f} %): the log is truncated")
+
+
 def read_can_measurement(path: Path, sources: list[Source], *, database: Path | None = None, pdos: tuple[Pdo, ...] = (),
-                         time_base: str | None = None, merge: str = "previous") -> Measurement:
+                         time_base: str | None = None, merge: str = "previous", allow_truncated: bool = False) -> Measurement:
     """Decode the requested ``MESSAGE.signal`` sources; each message's own times, then one base:
-    the frames of ``time_base``'s message, other messages merged onto it by ``merge``."""
+    the frames of ``time_base``'s message, other messages merged onto it by ``merge``.
+
+    A truncated BLF log is an error unless ``allow_truncated``; then a note names the fraction read."""
     if merge not in MERGE_METHODS:
         raise ValueError(f"merge must be one of {MERGE_METHODS}")
+    truncated = blf_truncation(path) if path.suffix.lower() == ".blf" else None
+    if truncated and not allow_truncated:
+        raise DataError(path, f"{truncated}; set measurement.allow_truncated: true to compare what it holds")
     if database is None and not pdos:
         raise DataError(path, "a CAN log needs a database (measurement.dbc) or a PDO mapping (measurement.pdo)")
     db = _load_database(database) if database is not None else None
@@ -439,7 +570,7 @@ def read_can_measurement(path: Path, sources: list[Source], *, database: Path | 
     except DataError:
         raise
     except Exception as exc:
-        raise DataError(path, f"cannot read the CAN log ({type(exc).__name__}): {exc}", frame=frames + 1) from None
+        raise DataError(path, f"the CAN log is damaged here ({library_says('python-can', exc)})", frame=frames + 1) from None
     if path.suffix.lower() == ".log":
         errors = max(errors, _console_error_frames(path))
     if first_time is None:
@@ -476,6 +607,8 @@ def read_can_measurement(path: Path, sources: list[Source], *, database: Path | 
                 notes.append(f"signal {s.name!r}: the database unit {unit!r} is not one mechsim reads; taken as SI")
                 unit = None
         signals[s.name], units[s.name] = _si(resampled, s, unit, path)
+    if truncated:
+        notes.append(f"{truncated}; compared the {frames} frames it holds (allow_truncated)")
     if errors:
         notes.append(f"{errors} error frame(s) skipped")
     if skipped:
@@ -506,10 +639,13 @@ def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool 
     except ImportError:
         raise DataError(path, "reading MDF4 channels needs asammdf: pip install asammdf") from None
     try:
-        mdf = MDF(str(path))
-        channels = {s.name: mdf.get(s.source) for s in sources}
+        with _asammdf_errors(path):
+            mdf = MDF(str(path))
+            channels = {s.name: mdf.get(s.source) for s in sources}
+    except DataError:
+        raise
     except Exception as exc:
-        raise DataError(path, f"cannot read the MDF file ({type(exc).__name__}): {exc}") from None
+        raise DataError(path, f"damaged or not an MDF4 file ({library_says('asammdf', exc)})") from None
     first = channels[sources[0].name]
     base = np.asarray(first.timestamps, dtype=float)
     _check_time(base, path, "sample")
@@ -523,11 +659,14 @@ def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool 
 
 def read_measurement(path: str | Path, sources: list[Source], *, database: str | Path | None = None, pdos: tuple[Pdo, ...] = (),
                      time: str | None = None, separator: str | None = None, decimal: str = ".", allow_gaps: bool = False,
-                     time_base: str | None = None, merge: str = "previous") -> Measurement:
+                     time_base: str | None = None, merge: str = "previous", allow_truncated: bool = False) -> Measurement:
     """Read any supported measurement file; see the module docstring."""
+    from .formats import file_problem
+
     path = Path(path)
-    if not path.is_file():
-        raise DataError(path, "file not found")
+    problem = file_problem(path)
+    if problem:
+        raise DataError(path, problem.replace(f"{path} ", "").replace(f": {path}", ""))
     if not sources:
         raise DataError(path, "no signals requested from the measurement")
     suffix = path.suffix.lower()
@@ -535,7 +674,7 @@ def read_measurement(path: str | Path, sources: list[Source], *, database: str |
         if suffix == ".mf4" and database is None and not pdos:
             return read_mdf_measurement(path, sources, allow_gaps=allow_gaps)
         return read_can_measurement(path, sources, database=Path(database) if database else None, pdos=pdos, time_base=time_base,
-                                    merge=merge)
+                                    merge=merge, allow_truncated=allow_truncated)
     if suffix in TABLE_SUFFIXES:
         return read_table_measurement(path, sources, time=time, separator=separator, decimal=decimal, allow_gaps=allow_gaps)
     raise DataError(path, f"unsupported measurement file type {suffix!r} ({' '.join(MEASUREMENT_SUFFIXES)})")

@@ -10,13 +10,15 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DataError
+from .formats import file_problem
 
 
 def read_arrays(path: str | Path) -> dict[str, np.ndarray]:
     """All numeric arrays of a .mat or .npz file, or all columns of a CSV file."""
     path = Path(path)
-    if not path.is_file():
-        raise DataError(path, "file not found")
+    problem = file_problem(path)
+    if problem:
+        raise DataError(path, problem.replace(f"{path} ", "").replace(f": {path}", ""))
     suffix = path.suffix.lower()
     try:
         if suffix == ".mat":
@@ -32,11 +34,18 @@ def read_arrays(path: str | Path) -> dict[str, np.ndarray]:
             return {str(c).strip(): frame[c].to_numpy() for c in frame.columns}
     except DataError:
         raise
-    except (OSError, ValueError, KeyError, EOFError, UnicodeDecodeError) as exc:
-        raise DataError(path, f"cannot read: {exc}") from None
-    except Exception as exc:  # zipfile.BadZipFile, zlib.error, struct.error, pandas parser errors ...
-        raise DataError(path, f"cannot read ({type(exc).__name__}): {exc}") from None
+    except Exception as exc:  # OSError, zipfile.BadZipFile, zlib.error, struct.error, ValueError, pandas parser errors ...
+        raise DataError(path, f"damaged or not a {_KIND.get(suffix, suffix)} file ({_reason(exc)})") from None
     raise DataError(path, f"unsupported file type {suffix!r} (use .csv, .mat or .npz)")
+
+
+_KIND = {".mat": "MATLAB .mat", ".npz": "NumPy .npz", ".csv": "CSV", ".txt": "text table"}
+
+
+def _reason(exc: BaseException) -> str:
+    """What the reading library said, labelled as such (an OSError by its text, without the errno)."""
+    text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 def _read_mat(path: Path) -> dict[str, np.ndarray]:

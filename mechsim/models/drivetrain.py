@@ -225,10 +225,15 @@ def build_lumped(spec: LumpedModelSpec) -> LumpedSystem:
         return np.array(rows[key]).reshape(p, n)
 
     sparse = n > SPARSE_ABOVE
+    matrices = {name: accumulator.matrix(sparse) for name, accumulator in (("mass", mass), ("damping", damping),
+                                                                          ("stiffness", stiffness))}
+    for name, matrix in matrices.items():  # the case checks keep this from happening; a spec built in code may not
+        if not np.all(np.isfinite(matrix.data if sparse else matrix)):
+            raise ModelError(f"the {name} matrix has entries that overflow a double; check the magnitudes and units of the model")
     linear = SecondOrderModel(
-        mass=mass.matrix(sparse),
-        damping=damping.matrix(sparse),
-        stiffness=stiffness.matrix(sparse),
+        mass=matrices["mass"],
+        damping=matrices["damping"],
+        stiffness=matrices["stiffness"],
         input_matrix=input_matrix,
         output_position=stack("position_of"),
         output_velocity=stack("velocity_of"),
