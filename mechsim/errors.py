@@ -90,6 +90,18 @@ class AnalysisError(MechsimError):
     exit_code = EXIT_ANALYSIS_FAILED
 
 
+class OutputError(MechsimError):
+    """An output path the user gave (or the default one) cannot be written: a read-only folder,
+    a file where a folder is needed, a file system that takes no files. The user's to fix."""
+
+    exit_code = EXIT_BAD_INPUT
+
+    def __init__(self, path: str, reason: str):
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"cannot write {self.path}: {reason}")
+
+
 class ReportError(MechsimError):
     """A report or result file could not be written."""
 

@@ -152,15 +152,17 @@ def batch_cases(tmp_path_factory) -> dict[str, Path]:
         "pass": ("emps_pass.yaml", short_emps()),
         "fail": ("emps_fail.yaml", short_emps(limit="1 %")),
         "bad": ("broken.yaml", "model: {type: lumped, bodies: [{name: a, mass: -1}]}\n"),
-        # 10^5 s of the 8 kHz axis: far longer than the batch timeout
-        "hang": ("endless.yaml", (CASES / "sicomat_5m4s_axis.yaml").read_text().replace("duration: 1.0 s", "duration: 100000")),
+        # 1000 s of the 8 kHz axis in the reference solver (about 50 ms a sample period): far longer than the
+        # batch timeout, in little memory (10^5 s in the compiled solver is refused: its samples would not fit)
+        "hang": ("endless.yaml", (CASES / "sicomat_5m4s_axis.yaml").read_text().replace(
+            "duration: 1.0 s", "duration: 1000 s\n    solver: {method: variable}")),
     }
     out = {}
     for key, (name, text) in files.items():
         (folder / key).mkdir()
         (folder / key / name).write_text(text)
         out[key] = folder / key / name
-    assert "duration: 100000" in files["hang"][1]
+    assert "duration: 1000 s" in files["hang"][1]
     return out
 
 

@@ -220,6 +220,7 @@ def simulate(
         if n_total < 1:
             raise AnalysisError(f"duration {duration:g} s is shorter than one sample ({h:g} s)")
         record_every = 1 if (output_step is None or not sampled) else max(1, int(round(output_step / h)))
+        _check_memory(name, duration, h, n_total, record_every, order, len(input_names))
         ref, dist, offset = signals_on_ticks(h, n_total + 1, reference, disturbances, input_names)
         if method == "variable" or not affine:
             from ..control.limits import limits_record
@@ -263,6 +264,37 @@ def simulate(
                             sample_time=sample_time, substeps=extra["substeps"], notes=tuple(extra["notes"]),
                             jit_time_s=jit_seconds, postprocessing_time_s=time.perf_counter() - integrated,
                             integration_time_s=run.integration_seconds, modes_built=extra["modes_built"])
+
+
+def available_memory() -> int | None:
+    """Bytes of memory the system can give this process now (Linux MemAvailable), or None."""
+    try:
+        with open("/proc/meminfo") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _check_memory(name: str, duration: float, h: float, n_total: int, record_every: int, states: int, inputs: int) -> None:
+    """Refuse, before allocating, a run whose samples do not fit in the memory available: the
+    inputs on every tick (reference, disturbances, command offset), the records and the named
+    signals made from them (about three copies of the records), in float64."""
+    ticks = (n_total + 1) * (5 + inputs)
+    records = (n_total // record_every + 1) * (3 * (2 * states + inputs + 1) + 24)
+    need = 8 * (ticks + records)
+    free = available_memory()
+    if free is not None and need > free:
+        raise AnalysisError(f"simulate {name}: {duration:g} s in steps of {h:g} s is {n_total:.3g} samples, about "
+                            f"{need / 1e9:.3g} GB of signals, more than the {free / 1e9:.3g} GB of memory available; "
+                            "shorten duration, or record less often with output_step")
 
 
 def _load_compiled(sampled: bool) -> float:

@@ -36,15 +36,74 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
                 ctx.error(key, f"{key} needs a model that takes an actuator (lumped); this one is {kind.tag}")
     if not kind.simulates and spec.analyses.simulate is not None:
         ctx.error("analyses.simulate", f"a {kind.tag} model is not simulated; it supports modal and reduce")
+    _check_name(spec, ctx)
     _check_analyses(spec, ctx, base_dir)
     _check_reduce(spec, ctx)
     _check_measurement(spec, ctx, base_dir)
+
+
+def _check_name(spec: CaseSpec, ctx: Context) -> None:
+    """The case name is the output folder's name (``output/<name>``): one file-name component,
+    so that no name writes outside the output folder or replaces it (``..``, ``/abs``, ``""``)."""
+    name = spec.name or ""
+    where = "name" if "name" in ctx.lines else ""
+    why = None
+    if not name.strip():
+        why = "must not be empty"
+    elif name in (".", ".."):
+        why = f"{name!r} is not a folder name"
+    elif any(ch in name for ch in "/\\") or any(ord(ch) < 32 for ch in name):
+        why = f"{name!r} must be a plain folder name: no '/', '\\' or control characters"
+    elif name != name.strip():
+        why = f"{name!r} must not start or end with spaces"
+    elif len(name.encode("utf-8")) > 200:
+        why = "is longer than 200 bytes (it names the output folder)"
+    if why is not None:
+        if where:
+            ctx.error("name", f"{why} (the name is the output folder, output/<name>)")
+        else:
+            ctx.error("", f"the case name taken from the file name is {name!r}: {why}; give a name: key")
 
 
 def check_lumped_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
     """The lumped drive train: topology, unit dimensions on each elongation, actuator and control."""
     _check_lumped(spec.model, ctx)
     _check_drive(spec, ctx)
+    check_context_dimensions(spec, ctx, base_dir)
+
+
+def _resolve(base_dir: Path, relative: str) -> Path:
+    target = Path(relative).expanduser()
+    return target if target.is_absolute() else base_dir / target
+
+
+def measurement_header(spec: CaseSpec, ctx: Context, base_dir: Path | None):
+    """The measurement file's header (names and units, :func:`mechsim.io.measurements.read_header`),
+    read once per validation; None without a readable file (its problem is recorded once)."""
+    if "measurement_header" in ctx.shared:
+        return ctx.shared["measurement_header"]
+    ctx.shared["measurement_header"] = None
+    m = spec.measurement
+    if m is None or base_dir is None or Path(m.file).suffix.lower() not in MEASUREMENT_SUFFIXES:
+        return None
+    target = _resolve(base_dir, m.file)
+    database = _resolve(base_dir, m.dbc) if m.dbc is not None else None
+    if file_problem(target) or (database is not None and file_problem(database)):
+        return None  # reported by the file checks
+    from ..errors import DataError
+    from ..io.measurements import Pdo, PdoEntry, read_header
+
+    pdos = tuple(Pdo(p.cob_id, tuple(PdoEntry(e.name, e.bits, e.signed, e.scale, e.object, e.subindex) for e in p.entries), p.name)
+                 for p in m.pdo)
+    try:
+        header = read_header(target, database=database, pdos=pdos, separator=m.separator, decimal=m.decimal,
+                             allow_truncated=m.allow_truncated)
+    except DataError as exc:
+        key = "measurement.dbc" if database is not None and Path(exc.file) == database else "measurement.file"
+        ctx.error(key, str(exc))
+        return None
+    ctx.shared["measurement_header"] = header
+    return header
 
 
 def check_model_file(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
@@ -73,7 +132,8 @@ def _check_measurement(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> N
         if m.run is not None and m.run not in names:
             ctx.error("measurement.run", f"no simulation run {m.run!r}; runs: {', '.join(names)}")
     suffix = Path(m.file).suffix.lower()
-    if suffix not in MEASUREMENT_SUFFIXES:
+    unusable = base_dir is not None and file_problem(_resolve(base_dir, m.file)) is not None  # said below
+    if suffix not in MEASUREMENT_SUFFIXES and not unusable:
         ctx.error("measurement.file", f"unsupported file type {suffix or '(none)'!r}; use one of {' '.join(MEASUREMENT_SUFFIXES)}")
     if m.dbc is not None and m.pdo:
         ctx.error("measurement.pdo", "give a database (dbc) or a PDO mapping, not both")
@@ -91,6 +151,29 @@ def _check_measurement(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> N
                 ctx.error(f"measurement.{key}", problem)
     if not m.signals:
         ctx.error("measurement.signals", "name at least one signal to compare")
+    from ..units import UnitError, unit_factor
+
+    for name, source in m.signals.items():
+        if source.unit is not None:
+            try:
+                unit_factor(source.unit)
+            except UnitError as exc:
+                ctx.error(f"measurement.signals.{name}.unit", str(exc))
+    header = measurement_header(spec, ctx, base_dir)
+    if header is not None:
+        shown = ", ".join(sorted(header.names)[:30]) + (" ..." if len(header.names) > 30 else "")
+        where = m.dbc if header.kind == "signal" and m.dbc else "the PDO mapping" if header.kind == "entry" else m.file
+        for name, source in m.signals.items():
+            if source.source not in header.names:
+                ctx.error(f"measurement.signals.{name}.source", f"{where} has no {header.kind} {source.source!r} "
+                                                                f"({header.kind}s: {shown or 'none'})")
+        if header.kind in ("column", "variable"):
+            defaults = ("time", "t", "Time", "TIME") if header.kind == "column" else ("t", "time", "Time")
+            if m.time is not None and m.time not in header.names:
+                ctx.error("measurement.time", f"{m.file} has no {header.kind} {m.time!r} ({header.kind}s: {shown or 'none'})")
+            elif m.time is None and not any(d in header.names for d in defaults):
+                ctx.error("measurement", f"{m.file} has no time {header.kind} ({', '.join(defaults)}); name it with "
+                                         f"measurement.time ({header.kind}s: {shown or 'none'})")
     signals = set(m.signals)
     for key in ("align_signal", "base_signal"):
         value = getattr(m, key)
@@ -345,3 +428,212 @@ def _check_magnitudes(model: LumpedModelSpec, topology, ctx: Context) -> None:
         if f.viscous and f.viscous * g * g > _MAX_ENTRY:
             ctx.error(f"model.friction[{i}].viscous", f"viscous friction {f.viscous:g} reflected through the factor "
                       f"{g:.3g} is beyond what mechsim computes with")
+
+
+# --------------------------------------------------------------------------------- dimensions in context
+# Quantities whose dimension depends on the model (a force or a torque, m or rad, the command's
+# unit) are parsed without a fixed dimension and checked here against the element they act on.
+# Dimensions are exponent tuples (mechsim.units); angles are dimensionless, so rad/s is 1/s.
+
+def _dims(unit: str):
+    from ..units import unit_factor
+
+    return unit_factor(unit)[1]
+
+
+def _mul(a, b):
+    return tuple(x + y for x, y in zip(a, b))
+
+
+def _div(a, b):
+    return tuple(x - y for x, y in zip(a, b))
+
+
+class _Want:
+    """An expected dimension with the unit a user would write for it."""
+
+    def __init__(self, dims, text: str):
+        self.dims, self.text = dims, text
+
+    def __truediv__(self, other: "_Want") -> "_Want":
+        return _Want(_div(self.dims, other.dims), f"{self.text}/({other.text})" if "/" in other.text or "*" in other.text
+                     else f"{self.text}/{other.text}")
+
+    def __mul__(self, other: "_Want") -> "_Want":
+        return _Want(_mul(self.dims, other.dims), f"{self.text}*{other.text}")
+
+
+def _unit(text: str) -> _Want:
+    return _Want(_dims(text), text)
+
+
+def _want(ctx: Context, path: str, want: _Want | None, what: str) -> None:
+    given = ctx.given_dimensions.get(path)
+    if want is None or given is None or given.dimension is None or given.dimension == want.dims:
+        return
+    from ..units import format_dimension
+
+    ctx.error(path, f"has the dimension of {format_dimension(given.dimension)}, expected {want.text} ({what})")
+
+
+def check_context_dimensions(spec: CaseSpec, ctx: Context, base_dir: Path | None = None) -> None:
+    """Every quantity whose dimension depends on what it acts on, in every context: friction,
+    losses, end stops, initial states, actuator constants, loop gains, signals (by the loop or
+    input they drive), torque-speed ranges, acceptance limits and triggers (by the compared signal)."""
+    model = spec.model
+    if not isinstance(model, LumpedModelSpec):
+        return
+    kinds = {b.name: ("linear" if b.mass is not None else "torsional") for b in model.bodies}
+    second = _unit("s")
+
+    def coordinate(body: str | None) -> _Want | None:
+        if body not in kinds:
+            return None
+        return _unit("m") if kinds[body] == "linear" else _Want(_dims("rad"), "rad")
+
+    def load(body: str | None) -> _Want | None:
+        if body not in kinds:
+            return None
+        return _unit("N") if kinds[body] == "linear" else _unit("N*m")
+
+    def rate(want: _Want | None, order: int = 1) -> _Want | None:
+        """d^order/dt^order of a quantity."""
+        if want is None or order == 0:
+            return want
+        dims = tuple(d - order * t for d, t in zip(want.dims, second.dims))
+        return _Want(dims, f"{want.text}/s" if order == 1 else f"{want.text}/s^{order}")
+
+    inputs = {u.name: _unit("N") if (u.force_on or u.force_between) is not None else _unit("N*m") for u in model.inputs}
+    outputs = {}
+    for y in model.outputs:
+        for key, order in (("position_of", 0), ("velocity_of", 1), ("acceleration_of", 2)):
+            body = getattr(y, key)
+            if body is not None:
+                outputs[y.name] = rate(coordinate(body), order)
+
+    for i, t in enumerate(model.transmissions):
+        _want(ctx, f"model.transmissions[{i}].loss", load(t.driver), f"a loss on {t.driver!r}'s coordinate")
+    for i, f in enumerate(model.friction):
+        body = f.body if f.body is not None else next((b for b in f.between if b != GROUND), None)
+        _want(ctx, f"model.friction[{i}].static", load(body), f"static friction of {body!r}")
+    for i, stop in enumerate(model.end_stops):
+        c = coordinate(stop.body)
+        for key in ("min", "max"):
+            _want(ctx, f"model.end_stops[{i}].{key}", c, f"a travel limit of {stop.body!r}")
+        if c is not None:
+            _want(ctx, f"model.end_stops[{i}].stiffness", load(stop.body) / c, "a contact stiffness")
+            _want(ctx, f"model.end_stops[{i}].damping", load(stop.body) / rate(c), "a contact damping")
+
+    actuator = spec.actuator
+    force = inputs.get(actuator.input) if actuator is not None else None
+    command = None
+    if actuator is not None:
+        path = "actuator"
+        if actuator.type == "force_source":
+            try:
+                command = _unit(actuator.command_unit)
+            except ValueError:
+                command = None  # a label mechsim cannot read: the command's dimension is unknown
+            if force is not None and command is not None:
+                _want(ctx, f"{path}.gain", force / command, f"{force.text} per unit of command")
+            _want(ctx, f"{path}.max_command", command, "in the command's unit")
+        else:
+            current = _unit("A")
+            command = current if actuator.type == "synchronous" else _unit("V")
+            if force is not None:
+                for key in ("torque_constant", "back_emf_constant"):
+                    _want(ctx, f"{path}.{key}", force / current, f"{force.text} per ampere, which is V*s per unit of speed")
+    control = spec.control
+    position = speed = None
+    if control is not None:
+        if control.position is not None:
+            position = outputs.get(control.position.measured)
+            p = "control.position"
+            _want(ctx, f"{p}.resolution", position, "of the position measurement")
+        if control.speed.measured is not None:
+            speed = outputs.get(control.speed.measured)
+        elif position is not None:
+            speed = rate(position)
+        if control.position is not None and position is not None and speed is not None:
+            _want(ctx, "control.position.gain", speed / position, "speed set-point per position error")
+            _want(ctx, "control.position.max_velocity", speed, "a limit of the speed set-point")
+            if command is not None:
+                _want(ctx, "control.position.acceleration_feedforward", command / rate(speed), "command per acceleration")
+        loop_output = _unit("A") if control.current is not None else command
+        if loop_output is not None and speed is not None:
+            _want(ctx, "control.speed.kp", loop_output / speed, "speed-loop output per speed error")
+        if control.current is not None:
+            _want(ctx, "control.current.kp", _unit("V") / _unit("A"), "voltage per current error")
+    if spec.analyses.torque_speed is not None and force is not None:
+        _want(ctx, "analyses.torque_speed.max_torque", force, "the motor's torque (or force)")
+
+    # signals: a reference drives the outermost loop (or, without control, the actuator command);
+    # a disturbance an input or the command
+    reference = position if position is not None else speed if control is not None else command
+    reference_what = ("the position set-point" if position is not None else "the speed set-point" if control is not None
+                      else "the actuator command")
+    runs = spec.analyses.simulate
+    if runs is not None:
+        listed = isinstance(runs, tuple)
+        for i, run in enumerate(runs if listed else (runs,)):
+            prefix = f"analyses.simulate[{i}]" if listed else "analyses.simulate"
+            _check_signal(ctx, f"{prefix}.reference", run.reference, reference, rate, reference_what)
+            for j, d in enumerate(run.disturbances):
+                target = command if d.command else inputs.get(d.input)
+                _check_signal(ctx, f"{prefix}.disturbances[{j}].signal", d.signal, target, rate,
+                              "the command" if d.command else f"input {d.input!r}")
+            for what, order in (("position", 0), ("velocity", 1)):
+                for body in getattr(run.initial, what):
+                    c = coordinate(body)
+                    _want(ctx, f"{prefix}.initial.{what}.{body}", rate(c, order), f"the initial {what} of {body!r}")
+
+    compared = {}
+    if spec.measurement is not None:
+        for name in spec.measurement.signals:
+            compared[name] = outputs.get(name) or inputs.get(name) or (command if name == "command" else None)
+        _check_measured_units(spec, ctx, base_dir, compared)
+    for name, limits in spec.acceptance.items():
+        for key in ("max_rmse", "max_abs_error"):
+            _want(ctx, f"acceptance.{name}.{key}", compared.get(name), f"in the unit of {name!r}")
+        if limits.tube is not None:
+            _want(ctx, f"acceptance.{name}.tube.value", compared.get(name), f"in the unit of {name!r}")
+    if spec.measurement is not None and spec.measurement.trigger is not None:
+        trigger = spec.measurement.trigger
+        _want(ctx, "measurement.trigger.level", compared.get(trigger.signal), f"in the unit of {trigger.signal!r}")
+
+
+_SIGNAL_RATES = {"value": 0, "initial": 0, "final": 0, "distance": 0, "start": 0, "amplitude": 0, "offset": 0,
+                 "slope": 1, "max_velocity": 1, "max_acceleration": 2, "max_jerk": 3}
+
+
+def _check_signal(ctx: Context, path: str, signal, target, rate, what: str) -> None:
+    if signal is None or target is None:
+        return
+    for key, order in _SIGNAL_RATES.items():
+        if hasattr(signal, key):
+            _want(ctx, f"{path}.{key}", rate(target, order), f"the signal is {what}, in {target.text}")
+
+
+def _check_measured_units(spec: CaseSpec, ctx: Context, base_dir: Path | None, compared: dict) -> None:
+    """A measured signal's unit (the case's, else the file header's), differentiated as ``derive``
+    says, has the dimension of the simulated signal it is compared with."""
+    from ..units import UnitError, format_dimension
+
+    header = measurement_header(spec, ctx, base_dir)
+    for name, source in spec.measurement.signals.items():
+        simulated = compared.get(name)
+        unit = source.unit if source.unit is not None else (header.names.get(source.source) if header is not None else None)
+        if simulated is None or not unit:
+            continue
+        try:
+            dims = _dims(unit)
+        except UnitError:
+            continue  # the case's unknown unit is reported with the measurement; a file's is a note at run time
+        order = {"none": 0, "velocity": 1, "acceleration": 2}[source.derive]
+        dims = tuple(d - order * t for d, t in zip(dims, (0, 0, 1, 0, 0)))
+        if dims != simulated.dims:
+            given = "in the case" if source.unit is not None else f"by the {header.kind} header of {spec.measurement.file}"
+            derived = "" if not order else f", differentiated to {source.derive}: {format_dimension(dims)}"
+            ctx.error(f"measurement.signals.{name}.{'unit' if source.unit is not None else 'source'}",
+                      f"measured in {unit} ({given}){derived}, but {name!r} is simulated in {simulated.text}; "
+                      "set unit (and derive) to match")

@@ -115,6 +115,7 @@ class Context:
         self.problems: list[Problem] = []
         self.lines: dict[str, int] = {}
         self.given_dimensions: dict[str, Quantity] = {}
+        self.shared: dict[str, Any] = {}  # what one cross check reads once and another uses too
 
     def error(self, path: str, message: str, line: int | None = None) -> None:
         self.problems.append(Problem(self.filename, line if line is not None else self.line_of(path), path, message))

@@ -39,6 +39,8 @@ def batch(paths: tuple[Path, ...], output_dir: Path, junit_file: Path | None, jo
     files = collect_cases(list(paths) or [Path("cases")])
     if not files:
         raise CaseError([Problem(str(p), 0, "", "no case files (*.yaml) here") for p in (paths or (Path("cases"),))])
+    for target in [output_dir / "summary.json"] + ([junit_file] if junit_file is not None else []):
+        probe_output(target)  # before hours of cases, not after
     progress(f"batch: {len(files)} case(s), {jobs} at a time -> {output_dir}/")
     result = run_batch(files, output_dir, jobs=jobs, timeout=timeout, pdf=pdf, progress=progress)
     write_text_atomic(output_dir / "summary.json", dumps(result.to_dict()))
@@ -50,3 +52,21 @@ def batch(paths: tuple[Path, ...], output_dir: Path, junit_file: Path | None, jo
     counts = result.counts
     click.echo(f"batch: {result.status}: " + ", ".join(f"{n} {s}" for s, n in counts.items() if n) + f"  index: {output_dir / 'index.html'}")
     sys.exit(result.exit_code)
+
+
+def probe_output(path: Path) -> None:
+    """Fail now, with the path and the reason, if ``path`` could not be written at the end."""
+    import os
+    import tempfile
+
+    from ..io.results import output_error
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.probe-", dir=path.parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise output_error(path, exc) from None

@@ -67,7 +67,7 @@ def write_reduced(result, output: Path, case) -> None:
 
     import numpy as np
 
-    from ..io.results import write_text_atomic
+    from ..io.results import write_bytes_atomic, write_text_atomic
 
     if output.suffix.lower() in (".yaml", ".yml"):
         from ..reduction.lumping import case_yaml
@@ -80,10 +80,7 @@ def write_reduced(result, output: Path, case) -> None:
     buffer = io.BytesIO()
     np.savez(buffer, A=model.a, B=model.b, C=model.c, D=model.d, state_names=np.array(model.state_names),
              input_names=np.array(model.input_names), output_names=np.array(model.output_names))
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(f".{output.name}.tmp")
-    tmp.write_bytes(buffer.getvalue())
-    tmp.replace(output)
+    write_bytes_atomic(output, buffer.getvalue())
 
 
 def format_result(name: str, r) -> str:

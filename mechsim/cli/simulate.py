@@ -65,7 +65,7 @@ def simulate(case: str, output: Path | None, only_run: str | None, as_json: bool
 
 def write_signals(result, output: Path) -> None:
     from ..errors import ReportError
-    from ..io.results import write_text_atomic
+    from ..io.results import write_bytes_atomic, write_text_atomic
 
     suffix = output.suffix.lower()
     if suffix not in (".csv", ".parquet"):
@@ -81,9 +81,11 @@ def write_signals(result, output: Path) -> None:
                 import pyarrow  # noqa: F401
             except ImportError:
                 raise ReportError("writing Parquet needs pyarrow: pip install pyarrow (or use -o FILE.csv)") from None
-            tmp = target.with_name(f".{target.name}.tmp")
-            frame.to_parquet(tmp)
-            tmp.replace(target)
+            import io
+
+            buffer = io.BytesIO()
+            frame.to_parquet(buffer)
+            write_bytes_atomic(target, buffer.getvalue())
 
 
 def _progress_bar():

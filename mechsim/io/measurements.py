@@ -110,7 +110,7 @@ def _si(values: np.ndarray, source: Source, header_unit: str | None, path, first
         i = int(bad[0])
         how = f" with scale {source.scale:g}" + (f", offset {source.offset:g}" if source.offset else "") + (
             f" and unit {unit}" if unit else "")
-        raise DataError(path, f"signal {source.name!r} ({source.source}): {what} {i + 1} is {values[i]!r} in the file, "
+        raise DataError(path, f"signal {source.name!r} ({source.source}): {what} {i + 1} is {float(values[i])!r} in the file, "
                               f"{converted[i]:g} in SI{how}: not a plausible measured value (|value| <= {MAX_VALUE:g})",
                         line=first_line + i if first_line else 0)
     return converted, dimension
@@ -655,6 +655,96 @@ def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool 
         values = np.interp(base, np.asarray(channel.timestamps, float), np.asarray(channel.samples, float))
         signals[s.name], units[s.name] = _si(_check_finite(s.name, values, path, allow_gaps), s, channel.unit or None, path)
     return Measurement(str(path), base - base[0], signals, units, float(base[0]))
+
+
+@dataclass(frozen=True)
+class Header:
+    """What a measurement file offers, read without its data: source name -> unit (None: the
+    file gives none), what a source is called in it, and the file line of a CSV header."""
+
+    names: dict[str, str | None]
+    kind: str  # column | variable | signal | entry | channel
+    line: int = 0
+    notes: tuple[str, ...] = ()
+
+
+def read_header(path: str | Path, *, database: str | Path | None = None, pdos: tuple[Pdo, ...] = (),
+                separator: str | None = None, decimal: str = ".", allow_truncated: bool = False) -> Header:
+    """The names (and units) a measurement file offers, for ``mechsim validate``: CSV header
+    columns, .mat/.npz variables, the database's ``MESSAGE.signal`` names (or the PDO mapping's)
+    for CAN logs, MDF4 channel names. A truncated BLF log is reported here too.
+
+    Raises DataError when even the header cannot be read."""
+    from .formats import file_problem
+
+    path = Path(path)
+    problem = file_problem(path)
+    if problem:
+        raise DataError(path, problem.replace(f"{path} ", "").replace(f": {path}", ""))
+    suffix = path.suffix.lower()
+    if suffix in CAN_SUFFIXES or (suffix == ".csv" and (database is not None or pdos)):
+        if suffix == ".blf" and not allow_truncated:
+            truncated = blf_truncation(path)
+            if truncated:
+                raise DataError(path, f"{truncated}; set measurement.allow_truncated: true to compare what it holds")
+        if database is not None:
+            db = _load_database(Path(database))
+            return Header({f"{m.name}.{sig.name}": sig.unit or None for m in db.messages for sig in m.signals}, "signal")
+        if pdos:
+            names: dict[str, str | None] = {}
+            for pdo in pdos:
+                for e in pdo.entries:
+                    names[f"{pdo.name or f'PDO_{pdo.cob_id:#x}'}.{e.name}"] = None
+                    names.setdefault(e.name, None)
+            return Header(names, "entry")
+        if suffix == ".mf4":
+            try:
+                from asammdf import MDF
+            except ImportError:
+                raise DataError(path, "reading MDF4 channels needs asammdf: pip install asammdf") from None
+            try:
+                with _asammdf_errors(path):
+                    mdf = MDF(str(path))
+                    names = {name: None for name in mdf.channels_db}
+                    mdf.close()
+            except DataError:
+                raise
+            except Exception as exc:
+                raise DataError(path, f"damaged or not an MDF4 file ({library_says('asammdf', exc)})") from None
+            return Header(names, "channel")
+        raise DataError(path, "a CAN log needs a database (measurement.dbc) or a PDO mapping (measurement.pdo)")
+    if suffix in (".mat", ".npz"):
+        try:
+            if suffix == ".mat":
+                import scipy.io
+
+                names = {name: None for name, _, _ in scipy.io.whosmat(str(path))}
+            else:
+                with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as data:
+                    names = {name: None for name in data.files}
+        except Exception as exc:  # damaged archives: OSError, BadZipFile, ValueError, NotImplementedError (v7.3) ...
+            kind = "MATLAB .mat" if suffix == ".mat" else "NumPy .npz"
+            raise DataError(path, f"damaged or not a {kind} file ({library_says('scipy' if suffix == '.mat' else 'numpy', exc)})") from None
+        return Header(names, "variable")
+    import io
+
+    import pandas as pd
+
+    text = _csv_text(path)
+    _check_csv_layout(text, path, separator, decimal)
+    lines = text.splitlines()
+    first = next(i for i, line in enumerate(lines) if line.strip())
+    try:
+        frame = pd.read_csv(io.StringIO("\n".join(lines[first: first + 3])), sep=separator if separator else None,
+                            decimal=decimal, engine="python", skipinitialspace=True, nrows=0)
+    except Exception as exc:
+        raise DataError(path, f"cannot read the CSV header ({library_says('pandas', exc)})", line=first + 1) from None
+    names = {}
+    for header in frame.columns:
+        base, unit = split_header(header)
+        names[base] = unit
+        names[str(header).strip()] = unit
+    return Header(names, "column", first + 1)
 
 
 def read_measurement(path: str | Path, sources: list[Source], *, database: str | Path | None = None, pdos: tuple[Pdo, ...] = (),

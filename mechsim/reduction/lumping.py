@@ -173,7 +173,9 @@ def _rebuild(spec: LumpedModelSpec, model: _Model, refs: dict[str, str]) -> Lump
         if name == GROUND:
             return name
         if name in dropped:
-            raise AnalysisError(f"lumping dropped {name!r}, which an input, output or friction element names")
+            step = next((line for line in model.log if line.startswith(f"dropped {name} ")), f"dropped {name}")
+            raise AnalysisError(f"lumping {step}, but an input, output or friction element names {name!r}; raise fmax "
+                                f"above that frequency to keep it, or merge it into a neighbour explicitly with merge")
         return refs[name]
 
     bodies = tuple(BodySpec(name=name, mass=mass) if model.kinds[name] == "linear" else BodySpec(name=name, inertia=mass)

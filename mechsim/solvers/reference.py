@@ -99,7 +99,8 @@ def integrate(system, t0: float, t1: float, z: np.ndarray, modes: np.ndarray, de
         if jacobian is not None and method in IMPLICIT:
             jac = jacobian(current)
             if jac is not None:
-                options["jac"] = jac
+                # a callable: SciPy's LSODA tests ``jac or ...`` and a constant array has no truth value
+                options["jac"] = lambda tt, zz, jac=jac: jac
         sol = solve_ivp(lambda tt, zz: derivative(tt, zz, current), (t, t1), z, method=method,
                         t_eval=grid if grid is not None and grid.size else None, events=handler.functions or None,
                         rtol=rtol, atol=atol, max_step=max_step, **options)

@@ -25,6 +25,7 @@ def main(argv=None) -> int:
     parser.add_argument("--every-run", type=int, default=25, help="the whole run command on every N-th input")
     parser.add_argument("--report", type=Path, default=None)
     parser.add_argument("--only", nargs="*", default=None)
+    parser.add_argument("--jobs", type=int, default=1, help="inputs run at the same time")
     args = parser.parse_args(argv)
 
     def progress(done, total, outcomes):
@@ -37,7 +38,7 @@ def main(argv=None) -> int:
 
     with tempfile.TemporaryDirectory(prefix="mechsim-fuzz-") as scratch:
         figures = campaign(args.seed, args.cases, args.measurements, Path(scratch), every_run=args.every_run,
-                           progress=progress, only=args.only)
+                           progress=progress, only=args.only, jobs=args.jobs)
     document = figures.to_dict()
     if args.report:
         args.report.parent.mkdir(parents=True, exist_ok=True)

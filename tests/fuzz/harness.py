@@ -97,51 +97,97 @@ class Figures:
 
 
 # --------------------------------------------------------------------------------- isolation
+class Child:
+    """``function(*args)`` running in a forked child, its result coming back through a pipe."""
+
+    def __init__(self, function, args: tuple, timeout: float, tag=None):
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child
+            os.close(read_end)
+            code = 0
+            try:
+                payload = pickle.dumps(("ok", function(*args)))
+            except BaseException as exc:  # noqa: BLE001 -- everything is reported to the parent
+                payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
+                code = 1
+            with os.fdopen(write_end, "wb") as pipe:
+                pipe.write(payload)
+            os._exit(code)
+        os.close(write_end)
+        self.pid, self.fd, self.tag = pid, read_end, tag
+        self.deadline = time.monotonic() + timeout
+        self.chunks: list[bytes] = []
+        self.verdict: str | None = None
+        self.done = False
+
+    def fileno(self) -> int:
+        return self.fd
+
+    def read(self) -> None:
+        chunk = os.read(self.fd, 1 << 20)
+        if chunk:
+            self.chunks.append(chunk)
+        else:
+            self.done = True
+
+    def watch(self) -> None:
+        """Stop a child over its time or memory."""
+        if self.done:
+            return
+        if time.monotonic() > self.deadline:
+            self.verdict, self.done = "hang", True
+        elif _resident(self.pid) > MEMORY_LIMIT:
+            self.verdict, self.done = f"crash: more than {MEMORY_LIMIT / 1024**3:.0f} GB of memory", True
+
+    def result(self):
+        """(result, None) or (None, "hang" | "crash: ..."); reaps the child."""
+        if self.verdict is not None:
+            os.kill(self.pid, signal.SIGKILL)
+        _, status = os.waitpid(self.pid, 0)
+        os.close(self.fd)
+        if self.verdict is not None:
+            return None, self.verdict
+        if not self.chunks:
+            how = f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else "no result"
+            return None, f"crash: the child died ({how})"
+        kind, value = pickle.loads(b"".join(self.chunks))
+        if kind == "error":
+            return None, f"crash: {value}"
+        return value, None
+
+
+def run_children(starts, jobs: int, on_result) -> None:
+    """Start children from the iterable ``starts`` (callables returning a Child), ``jobs`` at a
+    time; ``on_result(child, result, failure)`` as each finishes."""
+    pending = iter(starts)
+    running: list[Child] = []
+    exhausted = False
+    while running or not exhausted:
+        while not exhausted and len(running) < jobs:
+            start = next(pending, None)
+            if start is None:
+                exhausted = True
+            else:
+                running.append(start())
+        if not running:
+            break
+        ready, _, _ = select.select(running, [], [], 0.5)
+        for child in ready:
+            child.read()
+        for child in running:
+            child.watch()
+        for child in [c for c in running if c.done]:
+            running.remove(child)
+            result, failure = child.result()
+            on_result(child, result, failure)
+
+
 def isolated(function, *args, timeout: float):
     """``function(*args)`` in a forked child; (result, None) or (None, "hang" | "crash: ...")."""
-    read_end, write_end = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child
-        os.close(read_end)
-        code = 0
-        try:
-            payload = pickle.dumps(("ok", function(*args)))
-        except BaseException as exc:  # noqa: BLE001 -- everything is reported to the parent
-            payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
-            code = 1
-        with os.fdopen(write_end, "wb") as pipe:
-            pipe.write(payload)
-        os._exit(code)
-    os.close(write_end)
-    chunks = []
-    deadline = time.monotonic() + timeout
-    verdict = None
-    with os.fdopen(read_end, "rb") as pipe:
-        while True:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                verdict = "hang"
-                break
-            ready, _, _ = select.select([pipe], [], [], min(left, 0.5))
-            if ready:
-                chunk = os.read(pipe.fileno(), 1 << 20)
-                if not chunk:
-                    break
-                chunks.append(chunk)
-            elif _resident(pid) > MEMORY_LIMIT:
-                verdict = f"crash: more than {MEMORY_LIMIT / 1024**3:.0f} GB of memory"
-                break
-    if verdict is not None:
-        os.kill(pid, signal.SIGKILL)
-    _, status = os.waitpid(pid, 0)
-    if verdict is not None:
-        return None, verdict
-    if not chunks:
-        return None, f"crash: the child died ({'signal ' + str(os.WTERMSIG(status)) if os.WIFSIGNALED(status) else 'no result'})"
-    kind, value = pickle.loads(b"".join(chunks))
-    if kind == "error":
-        return None, f"crash: {value}"
-    return value, None
+    out = []
+    run_children([lambda: Child(function, args, timeout)], 1, lambda child, result, failure: out.append((result, failure)))
+    return out[0]
 
 
 def _resident(pid: int) -> int:
@@ -365,17 +411,20 @@ def _check_overlap(folder: Path, category: str, message: str) -> tuple[str, str]
 
 
 _SIMULATIONS: dict[str, object] = {}
+# simulated once before forking: the children then share the compiled kernels these cases load
+WARM_CASES = ("sicomat_5m4s_axis.yaml", "bldc_linear_actuator.yaml", "aew_radar_scanner.yaml", "six_axis_frame.yaml")
 
 
-def warm_up(scratch: Path) -> None:
+def warm_up(scratch: Path, cases: tuple[str, ...] = WARM_CASES, measured: bool = True) -> None:
     """Load the compiled kernels and simulate the measured cases once, before forking children."""
     from mechsim import api
 
     _workspace(scratch)
-    for name in ("emps.yaml", "emps_can.yaml"):
-        case = api.load_case(CASES / name)
-        _SIMULATIONS[name] = (case, api.build_system(case), api.simulate(case))
-    for name in ("sicomat_5m4s_axis.yaml", "bldc_linear_actuator.yaml", "aew_radar_scanner.yaml", "six_axis_frame.yaml"):
+    if measured:
+        for name in ("emps.yaml", "emps_can.yaml"):
+            case = api.load_case(CASES / name)
+            _SIMULATIONS[name] = (case, api.build_system(case), api.simulate(case))
+    for name in cases:
         api.simulate(api.load_case(CASES / name))
 
 
@@ -453,36 +502,54 @@ def run_measurement_input(item: Input, scratch: Path, every_run: int, timeout: f
 
 
 # --------------------------------------------------------------------------------- campaign
+def run_input(seed: int, kind: str, index: int, folder: Path, every_run: int, timeout: float) -> list[Outcome]:
+    """Make input ``kind:index`` and run it (in the child: making a CAN log takes a while too)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    if kind == "case":
+        return run_case_input(case_input(seed, index), folder, every_run, timeout)
+    return run_measurement_input(measurement_input(seed, index, folder), folder, every_run, timeout)
+
+
 def campaign(seed: int, case_inputs: int, measurement_inputs: int, scratch: Path, *, every_run: int = 25,
-             timeout: float = COMMAND_TIMEOUT, progress=None, only: list[str] | None = None) -> Figures:
-    """Build and run the inputs; ``only``: a list like ["case:12", "measurement:3"] to rerun."""
+             timeout: float = COMMAND_TIMEOUT, progress=None, only: list[str] | None = None, jobs: int = 1,
+             warm: tuple[str, ...] = WARM_CASES) -> Figures:
+    """Build and run the inputs, ``jobs`` children at a time; ``only``: a list like
+    ["case:12", "measurement:3"] to rerun."""
     import shutil
 
     start = time.perf_counter()
-    warm_up(scratch / "warm")
+    warm_up(scratch / "warm", warm if case_inputs or only else (), measured=bool(measurement_inputs or only))
     figures = Figures()
     work = [("case", i) for i in range(case_inputs)] + [("measurement", i) for i in range(measurement_inputs)]
     if only:
         work = [(kind, int(index)) for kind, index in (item.split(":") for item in only)]
-    for done, (kind, index) in enumerate(work, start=1):
-        folder = scratch / f"{kind}_{index}"
+    done = [0]
+
+    def starter(kind: str, index: int):
+        def start_child() -> Child:
+            # validate, up to three commands and the comparison, each with its own limit
+            return Child(run_input, (seed, kind, index, scratch / f"{kind}_{index}", every_run, timeout), timeout * 5 + 60,
+                         tag=(kind, index))
+        return start_child
+
+    def finished(child: Child, result, failure) -> None:
+        kind, index = child.tag
         if kind == "case":
-            item = case_input(seed, index)
-            runner = run_case_input
             figures.case_inputs += 1
         else:
-            folder.mkdir(parents=True, exist_ok=True)
-            item = measurement_input(seed, index, folder)
-            runner = run_measurement_input
             figures.measurement_inputs += 1
-        commands = 1 + len(commands_for(index, item.data, every_run)) + (1 if kind == "measurement" else 0)
-        result, failure = isolated(runner, item, folder, every_run, timeout, timeout=timeout * commands + 30)
         if failure is not None:
+            folder = scratch / f"{kind}_{index}"
+            folder.mkdir(parents=True, exist_ok=True)
+            item = case_input(seed, index) if kind == "case" else measurement_input(seed, index, folder)
             category = "hang" if failure == "hang" else "crash"
             result = [Outcome(f"{kind}:{index}", item.base, item.mutation, "(child)", category, None, failure[:2000])]
         figures.add(result)
-        shutil.rmtree(folder, ignore_errors=True)
+        shutil.rmtree(scratch / f"{kind}_{index}", ignore_errors=True)
+        done[0] += 1
         if progress is not None:
-            progress(done, len(work), result)
+            progress(done[0], len(work), result)
+
+    run_children((starter(kind, index) for kind, index in work), max(1, jobs), finished)
     figures.seconds = time.perf_counter() - start
     return figures
