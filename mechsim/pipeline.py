@@ -413,19 +413,28 @@ def run_step(name: str, step: Callable[[], AnalysisResult]) -> AnalysisResult:
 
 
 def describe_failure(exc: BaseException) -> str:
-    """A numerical library's failure in words a user can act on."""
+    """A numerical library's failure in words a user can act on, then the library's own words
+    (labelled with the library, for a bug report)."""
     text = str(exc)
+    words = None
     if isinstance(exc, MemoryError):
-        return "it needs more memory than this machine has; the model or the run is too large (check sizes and durations)"
-    if isinstance(exc, (OverflowError, FloatingPointError)) or "overflow" in text or "out of range" in text:
-        return "a number overflowed (the model's magnitudes are too far apart or too large); check its values and units"
-    if "invalid value" in text or "infs or NaNs" in text or "NaN" in text:
-        return "the computation produced values that are not numbers (an overflow or 0/0 on the way); check the model's values and units"
-    if "divide by zero" in text or "division by zero" in text or "singular" in text.lower():
-        return "a matrix of the model is singular (a zero mass, a free body with no stiffness where one is needed, or a zero gain)"
-    if "zero-size array" in text or "empty" in text:
-        return "a step had nothing to work on (an empty set of modes, poles or samples)"
-    return text
+        words = "it needs more memory than this machine has; the model or the run is too large (check sizes and durations)"
+    elif isinstance(exc, (OverflowError, FloatingPointError)) or "overflow" in text or "out of range" in text:
+        words = "a number overflowed (the model's magnitudes are too far apart or too large); check its values and units"
+    elif "invalid value" in text or "infs or NaNs" in text or "NaN" in text:
+        words = ("the computation produced values that are not numbers (an overflow or 0/0 on the way); check the model's "
+                 "values and units")
+    elif "divide by zero" in text or "division by zero" in text or "singular" in text.lower():
+        words = "a matrix of the model is singular (a zero mass, a free body with no stiffness where one is needed, or a zero gain)"
+    elif "zero-size array" in text or "empty" in text:
+        words = "a step had nothing to work on (an empty set of modes, poles or samples)"
+    if words is None:
+        return text
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    library = tb.tb_frame.f_globals.get("__name__", "").split(".")[0] if tb is not None else ""
+    return f"{words} ({library or 'python'}: {type(exc).__name__}: {text})" if text else words
 
 
 def run_case(case: Case, *, only: tuple[str, ...] | None = None, progress: Callable[[str], None] | None = None) -> CaseResult:

@@ -558,7 +558,8 @@ def read_can_measurement(path: Path, sources: list[Source], *, database: Path | 
                     try:
                         decoded = message.decode(data, decode_choices=False, scaling=True)
                     except Exception as exc:  # cantools DecodeError and friends
-                        raise DataError(path, f"cannot decode {message.name}: {exc}", frame=index) from None
+                        raise DataError(path, f"cannot decode {message.name} with the database "
+                                              f"({library_says('cantools', exc)})", frame=index) from None
                 else:
                     decoded = _decode_pdo(entry["pdo"], data, path, index)
                 for s, signal_name in entry["sources"]:

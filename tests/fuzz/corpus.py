@@ -106,12 +106,36 @@ def _scale_quantity(value, rng: random.Random):
     return f"{float(match.group(1)) * factor!r} {match.group(2)}".strip()
 
 
+def _soften(value, rng: random.Random):
+    """A plausible change of a number (or '<number> <unit>'): most such cases stay valid and go on
+    to the analyses, where the numerics are."""
+    factor = rng.choice((0.01, 0.1, 0.5, 0.9, 1.1, 2.0, 10.0, 100.0, -1.0))
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, (int, float)):
+        return value * factor
+    match = re.match(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*)$", str(value))
+    if not match:
+        return value
+    return f"{float(match.group(1)) * factor!r} {match.group(2)}".strip()
+
+
+# keys that set how much work a run is: a plausible change of these makes a longer run, not a
+# defect (their absurd values still come from the other mutations, and must be refused)
+SIZE_KEYS = ("duration", "sample_time", "output_step", "substeps", "points", "modes", "order", "delay", "f0", "f1")
+
+
+def _numeric(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)) or (
+        isinstance(value, str) and re.match(r"^\s*[+-]?(\d|\.\d)", value) is not None)
+
+
 def _mutate_value(data, path, rng: random.Random) -> str:
     value = _get(data, path)
     where = ".".join(map(str, path)) or "(document)"
-    choice = rng.random()
     if not path:
         return "no-op"
+    choice = rng.random()
     if choice < 0.16:
         parent = _get(data, path[:-1])
         if isinstance(parent, dict):
@@ -224,7 +248,14 @@ def case_input(seed: int, index: int) -> Input:
         kind, data = _text_mutation(text, rng)
         return Input("case", index, base, f"text: {kind}", data, ".yaml")
     tree = yaml.load(text, Loader=CaseLoader)
-    done = []
+    done: list[str] = []
+    if rng.random() < 0.35:  # plausible changes of the numbers: most stay valid and reach the analyses
+        numbers = [p for p, v in _paths(tree) if p and p[0] != "description" and _numeric(v) and p[-1] not in SIZE_KEYS]
+        if numbers:
+            for path in rng.sample(numbers, min(len(numbers), rng.choice((1, 1, 2, 3)))):
+                _set(tree, path, _soften(_get(tree, path), rng))
+                done.append(f"{'.'.join(map(str, path))} changed to {_get(tree, path)!r}")
+            return Input("case", index, base, "; ".join(done), _dump(tree).encode("utf-8"), ".yaml")
     for _ in range(rng.choice((1, 1, 1, 2, 3))):
         paths = [p for p, _ in _paths(tree) if p and p[0] != "description"]
         # bias to leaves deep in the model and the analyses, where the physics is

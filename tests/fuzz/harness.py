@@ -20,6 +20,7 @@ the acceptance threshold; measured independently from the written tables).
 from __future__ import annotations
 
 import json
+import math
 import os
 import pickle
 import re
@@ -48,7 +49,7 @@ RAW = re.compile(r"zero-size array|Numerical result out of range|object has no a
                  r"array must not contain infs or NaNs|could not convert|unsupported operand|must be real number|"
                  r"array of sample points is empty|LinAlgError|takes \d+ positional|got an unexpected keyword|"
                  r"must have the same shape|object is not subscriptable|is not iterable|maximum recursion depth")
-WARNING_LINE = re.compile(r"(RuntimeWarning|UserWarning|DeprecationWarning|FutureWarning|Warning):")
+WARNING_LINE = re.compile(r"^\S+:\d+: \w*Warning: |^\w*Warning: ", re.MULTILINE)  # as Python prints a warning
 
 
 @dataclass
@@ -198,8 +199,8 @@ def _resident(pid: int) -> int:
         return 0
 
 
-class _Timeout(Exception):
-    pass
+class _Timeout(BaseException):
+    """A command over its limit (BaseException: mechsim's error funnel must not catch it)."""
 
 
 def _alarm(signum, frame):
@@ -305,7 +306,8 @@ def classify(command: str, code: int | None, stdout: str, stderr: str, escaped: 
     return "crash", f"exit code {code}: {_tail(stderr)}"
 
 
-_LIBRARY = re.compile(r"\((?:python-can|cantools|asammdf|scipy|numpy|pandas|zip|[A-Za-z0-9 .]+ reader)[: ].*$", re.MULTILINE)
+_LIBRARY = re.compile(r"\((?:python-can|cantools|asammdf|scipy|numpy|pandas|zip|mechsim|python|control|numba|[A-Za-z0-9 .]+ "
+                      r"reader)[: ].*$", re.MULTILINE)
 
 
 def raw_text(message: str) -> bool:
@@ -326,7 +328,7 @@ def commands_for(index: int, text: bytes, every_run: int) -> list[str]:
     campaign every command meets every case), plus ``run`` on every ``every_run``-th input."""
     source = text.decode("utf-8", "replace")
     chosen = []
-    if "simulate" in source:
+    if re.search(r"^\s*simulate:", source, re.MULTILINE):
         chosen.append(("simulate", "frequency", "tune", "modal")[index % 4])
     else:
         chosen.append("modal")
@@ -383,14 +385,47 @@ def run_case_input(item: Input, scratch: Path, every_run: int, timeout: float = 
         code, out, err, escaped, seconds = invoke(_args(command, case, scratch), timeout)
         category, message = classify(command, code, out, err, escaped, str(case))
         if command == "run" and category == "ok":
-            category, message = _check_overlap(scratch / "out", category, message)
+            category, message = _check_overlap(scratch / "out", case, category, message)
         outcomes.append(Outcome(name, item.base, item.mutation, command, category, code, message, seconds))
     return outcomes
 
 
-def _check_overlap(folder: Path, category: str, message: str) -> tuple[str, str]:
-    """A passed run with a comparison: the compared span against the simulated span, from the
-    written tables (comparison.csv and simulate_<run>.csv), not from mechsim's own figures."""
+def _case_threshold(case_file: Path) -> tuple[float, tuple[float, float] | None]:
+    """(min_overlap, window) as the case file sets them (defaults 0.95 and none)."""
+    import yaml
+
+    from .corpus import CaseLoader
+
+    def number(value, default):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+        if isinstance(value, str):
+            text = value.strip()
+            scale = 0.01 if text.endswith("%") else 1.0
+            for unit in ("%", "s"):
+                text = text.removesuffix(unit).strip()
+            try:
+                return float(text) * scale
+            except ValueError:
+                return default
+        return default
+
+    try:
+        measurement = (yaml.load(case_file.read_text(encoding="utf-8"), Loader=CaseLoader) or {}).get("measurement") or {}
+    except (yaml.YAMLError, OSError, AttributeError):
+        return MIN_OVERLAP, None
+    window = measurement.get("window")
+    if isinstance(window, list) and len(window) == 2:
+        window = (number(window[0], -math.inf), number(window[1], math.inf))
+    else:
+        window = None
+    return number(measurement.get("min_overlap", MIN_OVERLAP), MIN_OVERLAP), window
+
+
+def _check_overlap(folder: Path, case_file: Path, category: str, message: str) -> tuple[str, str]:
+    """A passed run with a comparison: the compared span against the simulated span (within the
+    case's window), from the written tables (comparison.csv and simulate_<run>.csv), against the
+    threshold the case sets -- not from mechsim's own coverage figures."""
     import pandas as pd
 
     summary_file = folder / "summary.json"
@@ -402,11 +437,13 @@ def _check_overlap(folder: Path, category: str, message: str) -> tuple[str, str]
     compared = pd.read_csv(folder / "comparison.csv", index_col=0).index.to_numpy(dtype=float)
     run = summary["analyses"]["compare"]["run"]
     simulated = pd.read_csv(folder / f"simulate_{run}.csv", index_col=0).index.to_numpy(dtype=float)
-    span = float(simulated[-1] - simulated[0])
-    window = summary["analyses"]["compare"].get("window_s")
+    threshold, window = _case_threshold(case_file)
+    start, stop = float(simulated[0]), float(simulated[-1])
+    if window is not None:
+        start, stop = max(start, window[0]), min(stop, window[1])
     covered = float(compared[-1] - compared[0]) if compared.size > 1 else 0.0
-    if span > 0 and covered < MIN_OVERLAP * span - 1e-9 and not window:
-        return "silent pass", f"passed on {covered:g} s of {span:g} s simulated"
+    if stop > start and covered < threshold * (stop - start) * (1 - 1e-9):
+        return "silent pass", f"passed on {covered:g} s of {stop - start:g} s simulated (threshold {threshold:g})"
     return category, message
 
 
@@ -475,7 +512,8 @@ def run_measurement_input(item: Input, scratch: Path, every_run: int, timeout: f
             category, message = "hang", f"compare over {timeout:g} s"
         except (DataError, CaseError) as exc:
             category, message = "rejected", str(exc).splitlines()[0]
-            if isinstance(exc, DataError) and data_file.name not in str(exc) and "emps_drive.dbc" not in str(exc):
+            named = (data_file.name, "emps_drive.dbc", "emps_reencoded_from_measurements")  # the mutant, or what it is read with
+            if isinstance(exc, DataError) and not any(name in str(exc) for name in named):
                 category, message = "unclean", f"does not name the file: {exc}"
             if raw_text(str(exc)):
                 category = "unclean"
@@ -496,7 +534,7 @@ def run_measurement_input(item: Input, scratch: Path, every_run: int, timeout: f
         code, out, err, escaped, seconds = invoke(_args("run", case_file, scratch), timeout)
         category, message = classify("run", code, out, err, escaped, str(case_file))
         if category == "ok":
-            category, message = _check_overlap(scratch / "out", category, message)
+            category, message = _check_overlap(scratch / "out", case_file, category, message)
         outcomes.append(Outcome(name, item.base, item.mutation, "run", category, code, message, seconds))
     return outcomes
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import stat
 import subprocess
@@ -21,6 +22,7 @@ import scipy.io
 from tests.conftest import CASES, ROOT
 
 DATA = CASES / "data"
+LEAKED_WARNING = re.compile(r"^\S+\.py:\d+: \w*Warning: ")  # how Python prints a warning
 
 
 def edited(name: str, *pairs: tuple[str, str]) -> str:
@@ -64,7 +66,8 @@ def expect_error(result, code: int, *fragments: str) -> str:
     """Exit ``code`` with one ``mechsim: error:`` (or click ``Error:``) message holding the fragments."""
     assert result.exit_code == code, (result.exit_code, result.output)
     assert "Traceback" not in result.output and "internal error" not in result.stderr, result.stderr
-    assert "Warning:" not in result.stderr, result.stderr  # no raw RuntimeWarning lines (item 14)
+    leaked = [line for line in result.stderr.splitlines() if LEAKED_WARNING.match(line)]
+    assert not leaked, result.stderr  # no raw RuntimeWarning lines (item 14)
     for fragment in fragments:
         assert fragment in result.stderr, f"{fragment!r} not in:\n{result.stderr}"
     return result.stderr
@@ -531,8 +534,8 @@ def test_14_numerical_failures_in_the_users_terms(cli, case_dir):
     result = cli("tune", path)
     if result.exit_code == 0:
         pytest.fail("the tuning of a 3e32 N*m*s/rad damper came out: check it is flagged")
-    stderr = expect_error(result, 3, "tune analysis failed: ")
-    assert "infs or NaNs" not in stderr and "RuntimeWarning" not in stderr
+    stderr = expect_error(result, 3, "tune analysis failed: a number overflowed", "check its values and units")
+    assert "infs or NaNs" not in stderr
 
 
 def test_14_a_run_that_does_not_fit_in_memory_is_refused_at_once(cli, case_dir):
