@@ -237,9 +237,32 @@ class StateSpaceModelSpec:
     outputs: tuple[str, ...] | None = spec("Output names.", default=None, default_doc="y1, y2, ...")
 
 
+@dataclass(frozen=True, kw_only=True)
+class SecondOrderModelSpec:
+    """A structural model as finite-element codes export it: ``M q'' + D q' + K q = B u``,
+    ``y = C q + Cv q'``, read from a .mat or .npz file (dense or sparse matrices)."""
+
+    __example__ = "{type: second_order, file: data/LF10.mat}"
+
+    type: Literal["second_order"] = spec("Model kind.")
+    file: str = spec("Data file (.mat or .npz), relative to the case file.")
+    mass: str = spec("Name of the mass matrix M in the file.", default="M")
+    damping: str | None = spec("Name of the damping matrix D (zero if absent and no rayleigh is given).", default="D")
+    stiffness: str = spec("Name of the stiffness matrix K.", default="K")
+    input: str = spec("Name of the input matrix B (degrees of freedom x inputs).", default="B")
+    output: str = spec("Name of the position output matrix C (outputs x degrees of freedom).", default="C")
+    output_velocity: str | None = spec("Name of a velocity output matrix Cv (same rows as C).", default=None, default_doc="none")
+    rayleigh: tuple[float, float] | None = spec("Rayleigh damping D = alpha*M + beta*K as [alpha, beta] ([1/s], [s]); "
+                                                "the file must then hold no matrix named by damping (set damping: null).",
+                                                default=None)
+    dof_kind: Literal["linear", "torsional"] = spec("Kind of every degree of freedom (m or rad).", default="linear")
+    inputs: tuple[str, ...] | None = spec("Input names.", default=None, default_doc="u1, u2, ...")
+    outputs: tuple[str, ...] | None = spec("Output names.", default=None, default_doc="y1, y2, ...")
+
+
 # the built-in model kinds (the key reference documents them); mechsim.models.register adds kinds
 # to this union at run time (mechsim.case.registry)
-ModelSpec = LumpedModelSpec | StateSpaceModelSpec
+ModelSpec = LumpedModelSpec | StateSpaceModelSpec | SecondOrderModelSpec
 
 
 # --------------------------------------------------------------------------- actuators
@@ -495,11 +518,13 @@ class InitialStateSpec:
 @dataclass(frozen=True, kw_only=True)
 class SolverSpec:
     """Time integration. 'auto' propagates piecewise-linear models exactly (zero-order hold) between
-    samples and falls back to RK4 with event location where needed; 'rk4' always sub-steps;
-    'variable' uses a SciPy solver (the only one for continuous controllers)."""
+    samples, each mode's maps built when the run first enters it, and uses RK4 with event location
+    for models with smooth non-linear elements; 'rk4' always sub-steps; 'variable' is the
+    reference solver: a SciPy variable-step integrator restarted at every mode event (between the
+    samples of a sampled controller; the only one for continuous controllers and open loop)."""
 
     method: Literal["auto", "zoh", "rk4", "variable"] = spec("Integration method.", default="auto")
-    substeps: int | None = spec("RK4 sub-steps per sample.", default=None, minimum=1, default_doc="from the fastest eigenvalue (omega*h <= 0.5)")
+    substeps: int | None = spec("RK4 sub-steps per sample.", default=None, minimum=1, default_doc="from the fastest eigenvalue (omega*h <= 0.3)")
     rtol: float = spec("Relative tolerance (variable-step solver).", default=1e-8, minimum=0.0, exclusive=True)
     atol: float = spec("Absolute tolerance (variable-step solver).", default=1e-12, minimum=0.0, exclusive=True)
     variable_method: Literal["LSODA", "RK45", "DOP853", "Radau", "BDF"] = spec("SciPy method for 'variable'.", default="LSODA")
@@ -589,6 +614,7 @@ class TuneSpec:
     speed_overshoot: float = spec("Time approach: speed step overshoot for kp (fraction, '10 %').", dimension="dimensionless", default=0.10, minimum=0.0, exclusive=True)
     integral_overshoot: tuple[float, float] = spec("Time approach: overshoot window for ti (fractions).", dimension="dimensionless", default=(0.20, 0.40))
     position_overshoot: float = spec("Time approach: position step overshoot for the position gain (fraction).", dimension="dimensionless", default=0.02, minimum=0.0, exclusive=True)
+    min_phase_margin: float = spec("Time approach: least phase margin of both loops' results [rad]; a gain found for an overshoot is lowered until it holds (with gain_margin_db).", dimension="angle", default=math.radians(30.0), minimum=0.0, default_doc="30 deg")
 
 
 @dataclass(frozen=True, kw_only=True)
