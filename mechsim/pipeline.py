@@ -319,13 +319,11 @@ def measurement_sources(spec) -> list:
 
 def read_case_measurement(case: Case):
     """Read the measurement a case names (the importer checks plausibility and raises DataError)."""
-    from .io.measurements import Pdo, PdoEntry, read_measurement
+    from .io.measurements import pdo_mapping, read_measurement
 
     spec = case.spec.measurement
-    pdos = tuple(Pdo(p.cob_id, tuple(PdoEntry(e.name, e.bits, e.signed, e.scale, e.object, e.subindex) for e in p.entries), p.name)
-                 for p in spec.pdo)
     return read_measurement(case.resolve(spec.file), measurement_sources(spec), database=case.resolve(spec.dbc) if spec.dbc else None,
-                            pdos=pdos, time=spec.time, separator=spec.separator, decimal=spec.decimal,
+                            pdos=pdo_mapping(spec.pdo), time=spec.time, separator=spec.separator, decimal=spec.decimal,
                             allow_gaps=spec.allow_gaps, time_base=spec.base_signal, merge=spec.merge,
                             allow_truncated=spec.allow_truncated)
 

@@ -91,12 +91,10 @@ def measurement_header(spec: CaseSpec, ctx: Context, base_dir: Path | None):
     if file_problem(target) or (database is not None and file_problem(database)):
         return None  # reported by the file checks
     from ..errors import DataError
-    from ..io.measurements import Pdo, PdoEntry, read_header
+    from ..io.measurements import pdo_mapping, read_header
 
-    pdos = tuple(Pdo(p.cob_id, tuple(PdoEntry(e.name, e.bits, e.signed, e.scale, e.object, e.subindex) for e in p.entries), p.name)
-                 for p in m.pdo)
     try:
-        header = read_header(target, database=database, pdos=pdos, separator=m.separator, decimal=m.decimal,
+        header = read_header(target, database=database, pdos=pdo_mapping(m.pdo), separator=m.separator, decimal=m.decimal,
                              allow_truncated=m.allow_truncated)
     except DataError as exc:
         key = "measurement.dbc" if database is not None and Path(exc.file) == database else "measurement.file"

@@ -59,6 +59,12 @@ class Pdo:
     name: str = ""
 
 
+def pdo_mapping(specs) -> tuple[Pdo, ...]:
+    """The PDOs of a case's ``measurement.pdo`` entries (anything with their attributes)."""
+    return tuple(Pdo(p.cob_id, tuple(PdoEntry(e.name, e.bits, e.signed, e.scale, e.object, e.subindex) for e in p.entries), p.name)
+                 for p in specs)
+
+
 @dataclass(frozen=True, eq=False)
 class Measurement:
     """Measured signals (SI) on ``time`` [s], which starts at 0 at the first row or frame."""
@@ -634,7 +640,8 @@ def _decode_pdo(pdo: Pdo, data: bytes, path, index: int) -> dict[str, float]:
 
 
 # --------------------------------------------------------------------------------- MDF4 channels
-def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool = False) -> Measurement:
+def _read_mdf(path: Path, read):
+    """``read(mdf)`` on an MDF4 file; everything asammdf says or raises becomes one DataError."""
     try:
         from asammdf import MDF
     except ImportError:
@@ -642,11 +649,18 @@ def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool 
     try:
         with _asammdf_errors(path):
             mdf = MDF(str(path))
-            channels = {s.name: mdf.get(s.source) for s in sources}
+            try:
+                return read(mdf)
+            finally:
+                mdf.close()
     except DataError:
         raise
     except Exception as exc:
         raise DataError(path, f"damaged or not an MDF4 file ({library_says('asammdf', exc)})") from None
+
+
+def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool = False) -> Measurement:
+    channels = _read_mdf(path, lambda mdf: {s.name: mdf.get(s.source) for s in sources})
     first = channels[sources[0].name]
     base = np.asarray(first.timestamps, dtype=float)
     _check_time(base, path, "sample")
@@ -699,20 +713,7 @@ def read_header(path: str | Path, *, database: str | Path | None = None, pdos: t
                     names.setdefault(e.name, None)
             return Header(names, "entry")
         if suffix == ".mf4":
-            try:
-                from asammdf import MDF
-            except ImportError:
-                raise DataError(path, "reading MDF4 channels needs asammdf: pip install asammdf") from None
-            try:
-                with _asammdf_errors(path):
-                    mdf = MDF(str(path))
-                    names = {name: None for name in mdf.channels_db}
-                    mdf.close()
-            except DataError:
-                raise
-            except Exception as exc:
-                raise DataError(path, f"damaged or not an MDF4 file ({library_says('asammdf', exc)})") from None
-            return Header(names, "channel")
+            return Header(_read_mdf(path, lambda mdf: {name: None for name in mdf.channels_db}), "channel")
         raise DataError(path, "a CAN log needs a database (measurement.dbc) or a PDO mapping (measurement.pdo)")
     if suffix in (".mat", ".npz"):
         try:

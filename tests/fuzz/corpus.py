@@ -93,9 +93,8 @@ def _names(data) -> list[str]:
     return sorted({v for p, v in _paths(data) if p and p[-1] == "name" and isinstance(v, str)})
 
 
-def _scale_quantity(value, rng: random.Random):
-    """A number or '<number> <unit>' scaled by an absurd power of ten, or negated."""
-    factor = rng.choice((1e-300, 1e-30, 1e-9, -1.0, 1e9, 1e30, 1e300, 0.0))
+def _times(value, factor: float):
+    """A number or '<number> <unit>' times ``factor`` (the unit kept); booleans negated."""
     if isinstance(value, bool):
         return not value
     if isinstance(value, (int, float)):
@@ -106,18 +105,15 @@ def _scale_quantity(value, rng: random.Random):
     return f"{float(match.group(1)) * factor!r} {match.group(2)}".strip()
 
 
+def _scale_quantity(value, rng: random.Random):
+    """Scaled by an absurd power of ten, negated or zeroed."""
+    return _times(value, rng.choice((1e-300, 1e-30, 1e-9, -1.0, 1e9, 1e30, 1e300, 0.0)))
+
+
 def _soften(value, rng: random.Random):
-    """A plausible change of a number (or '<number> <unit>'): most such cases stay valid and go on
-    to the analyses, where the numerics are."""
-    factor = rng.choice((0.01, 0.1, 0.5, 0.9, 1.1, 2.0, 10.0, 100.0, -1.0))
-    if isinstance(value, bool):
-        return value
-    if isinstance(value, (int, float)):
-        return value * factor
-    match = re.match(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*)$", str(value))
-    if not match:
-        return value
-    return f"{float(match.group(1)) * factor!r} {match.group(2)}".strip()
+    """A plausible change of a number: most such cases stay valid and go on to the analyses,
+    where the numerics are."""
+    return value if isinstance(value, bool) else _times(value, rng.choice((0.01, 0.1, 0.5, 0.9, 1.1, 2.0, 10.0, 100.0, -1.0)))
 
 
 # keys that set how much work a run is: a plausible change of these makes a longer run, not a
