@@ -462,25 +462,34 @@ def _csv_mutation(rng: random.Random) -> tuple[str, bytes]:
     return "csv: garbage tail", (text + "\x00\x01garbage\n,,,\n").encode()
 
 
-def _can_messages(arrays, limit: int | None = None):
-    """The EMPS record as CAN messages (emps_drive.dbc), like cases/data/reencode_emps_to_can.py."""
-    import can
-    import cantools
+_ENCODED: list = []
 
-    db = cantools.database.load_file(str(DATA / "emps_drive.dbc"))
-    feedback, command = db.get_message_by_name("EMPS_FEEDBACK"), db.get_message_by_name("EMPS_COMMAND")
-    n = min(arrays["t"].size, arrays["qm"].size, arrays["vir"].size)
-    if limit is not None:
-        n = min(n, limit)
-    start = 1546300800.0
-    for k in range(n):
-        t = float(arrays["t"][k])
-        qm = float(np.clip(arrays["qm"][k], -100.0, 100.0))
-        vir = float(np.clip(arrays["vir"][k], -32.0, 32.0))
-        yield can.Message(timestamp=start + t, arbitration_id=feedback.frame_id, is_extended_id=False,
-                          data=feedback.encode({"position": qm, "reference": 0.0}, strict=False))
-        yield can.Message(timestamp=start + t + 2e-4, arbitration_id=command.frame_id, is_extended_id=True,
-                          data=command.encode({"vir": vir, "pulses": 0.0}, strict=False))
+
+def _encoded() -> list:
+    """The EMPS record as CAN frames (emps_drive.dbc), one (feedback, command) pair per sample,
+    encoded once: like cases/data/reencode_emps_to_can.py."""
+    if not _ENCODED:
+        import can
+        import cantools
+
+        db = cantools.database.load_file(str(DATA / "emps_drive.dbc"))
+        feedback, command = db.get_message_by_name("EMPS_FEEDBACK"), db.get_message_by_name("EMPS_COMMAND")
+        r = _record()
+        start = 1546300800.0
+        for t, qm, vir in zip(r.t, r.qm, r.vir):
+            _ENCODED.append((
+                can.Message(timestamp=start + float(t), arbitration_id=feedback.frame_id, is_extended_id=False,
+                            data=feedback.encode({"position": float(qm), "reference": 0.0}, strict=False)),
+                can.Message(timestamp=start + float(t) + 2e-4, arbitration_id=command.frame_id, is_extended_id=True,
+                            data=command.encode({"vir": float(np.clip(vir, -32.0, 32.0)), "pulses": 0.0}, strict=False))))
+    return _ENCODED
+
+
+def _retimed(message, timestamp: float):
+    import can
+
+    return can.Message(timestamp=timestamp, arbitration_id=message.arbitration_id, is_extended_id=message.is_extended_id,
+                       data=message.data)
 
 
 def _write_can(path: Path, messages) -> None:
@@ -496,18 +505,30 @@ def _write_can(path: Path, messages) -> None:
 _CAN_CACHE: dict[str, bytes] = {}
 
 
-def _can_file(suffix: str, folder: Path, arrays=None, limit: int | None = None, key: str | None = None) -> bytes:
+def _can_file(suffix: str, folder: Path, messages, key: str | None = None) -> bytes:
     if key is not None and key in _CAN_CACHE:
         return _CAN_CACHE[key]
-    r = _record()
-    arrays = arrays or {"t": r.t, "qm": r.qm, "vir": r.vir}
     path = folder / f"_build{suffix}"
-    _write_can(path, _can_messages(arrays, limit))
+    _write_can(path, messages)
     data = path.read_bytes()
     path.unlink()
     if key is not None:
         _CAN_CACHE[key] = data
     return data
+
+
+def _short_log(suffix: str, folder: Path) -> bytes:
+    return _can_file(suffix, folder, [m for pair in _encoded()[:600] for m in pair], key=f"short{suffix}")
+
+
+def prepare(folder: Path) -> None:
+    """Build what every measurement input starts from (the record, its CAN frames, the short logs)
+    once, before a campaign forks its children."""
+    folder.mkdir(parents=True, exist_ok=True)
+    _record()
+    _encoded()
+    for suffix in (".blf", ".asc", ".trc", ".log", ".mf4"):
+        _short_log(suffix, folder)
 
 
 def measurement_input(seed: int, index: int, folder: Path) -> Input:
@@ -547,59 +568,48 @@ def measurement_input(seed: int, index: int, folder: Path) -> Input:
         what = f"blf: {what}"
     elif choice < 0.45:
         # byte damage to a short log of this format (the whole record in text formats is slow to write)
-        original = _can_file(suffix, folder, limit=600, key=f"short{suffix}")
-        what, data = _byte_mutation(original, rng, (DATA / "emps_drive.dbc").read_bytes())
+        what, data = _byte_mutation(_short_log(suffix, folder), rng, (DATA / "emps_drive.dbc").read_bytes())
         what = f"{kind} (600 samples): {what}"
         return Input("measurement", index, kind, what, data, suffix, _case_for(file_name, kind), 600)
     else:
-        arrays = {"t": r.t.copy(), "qm": r.qm.copy(), "vir": r.vir.copy()}
-        what = _frames_mutation(arrays, rng)
-        try:
-            data = _can_file(suffix, folder, arrays)
-        except Exception as exc:  # noqa: BLE001 -- a writer refusing the damaged record: write it undamaged but cut
-            what = f"{what} (writer refused: {type(exc).__name__}; cut to 30 %)"
-            data = _can_file(suffix, folder, {"t": r.t, "qm": r.qm, "vir": r.vir}, limit=int(0.3 * EMPS_SAMPLES))
+        what, messages = _frames_mutation(rng)
+        data = _can_file(suffix, folder, messages)
         what = f"{kind}: {what}"
     return Input("measurement", index, kind, what, data, suffix, _case_for(file_name, kind), EMPS_SAMPLES)
 
 
-def _frames_mutation(arrays, rng: random.Random) -> str:
-    n = arrays["t"].size
+def _frames_mutation(rng: random.Random) -> tuple[str, list]:
+    """Damage to the record's frames (dropped, retimed, one absurd value); the messages to write."""
+    pairs = list(_encoded())
+    n = len(pairs)
     kind = rng.choice(("cut", "cut-early", "gap", "backwards", "absurd", "repeat-time", "sparse"))
     if kind == "cut":
         keep = int(n * rng.uniform(0.6, 0.97))
-        for key in arrays:
-            arrays[key] = arrays[key][:keep]
-        return f"frames after sample {keep} of {n} dropped"
-    if kind == "cut-early":
+        pairs, what = pairs[:keep], f"frames after sample {keep} of {n} dropped"
+    elif kind == "cut-early":
         start = int(n * rng.uniform(0.03, 0.4))
-        for key in arrays:
-            arrays[key] = arrays[key][start:]
-        return f"the first {start} samples dropped"
-    if kind == "gap":
+        pairs, what = pairs[start:], f"the first {start} samples dropped"
+    elif kind == "gap":
         a = rng.randrange(n // 2)
         b = a + rng.randint(10, n // 3)
-        for key in arrays:
-            arrays[key] = np.concatenate([arrays[key][:a], arrays[key][b:]])
-        return f"samples {a}..{b} missing"
-    if kind == "backwards":
+        pairs, what = pairs[:a] + pairs[b:], f"samples {a}..{b} missing"
+    elif kind in ("backwards", "repeat-time"):
         at = rng.randrange(1, n)
-        arrays["t"] = arrays["t"].copy()
-        arrays["t"][at] = arrays["t"][at] - 1.0
-        return f"frame time {at} goes back"
-    if kind == "absurd":
+        stamp = pairs[at][0].timestamp - 1.0 if kind == "backwards" else pairs[at - 1][0].timestamp
+        pairs[at] = (_retimed(pairs[at][0], stamp), _retimed(pairs[at][1], stamp + 2e-4))
+        what = f"frame time {at} goes back" if kind == "backwards" else f"sample {at} at the time of the one before"
+    elif kind == "absurd":
+        import cantools
+
         at = rng.randrange(n)
-        arrays["qm"] = arrays["qm"].copy()
-        arrays["qm"][at] = 99.0
-        return f"position[{at}] at the end of its range"
-    if kind == "repeat-time":
-        at = rng.randrange(1, n)
-        arrays["t"] = arrays["t"].copy()
-        arrays["t"][at] = arrays["t"][at - 1]
-        return f"sample {at} at the time of the one before"
-    for key in arrays:
-        arrays[key] = arrays[key][::50]
-    return "every 50th sample"
+        feedback = cantools.database.load_file(str(DATA / "emps_drive.dbc")).get_message_by_name("EMPS_FEEDBACK")
+        message = pairs[at][0]
+        pairs[at] = (type(message)(timestamp=message.timestamp, arbitration_id=message.arbitration_id, is_extended_id=False,
+                                   data=feedback.encode({"position": 99.0, "reference": 0.0}, strict=False)), pairs[at][1])
+        what = f"position[{at}] at the end of its range"
+    else:
+        pairs, what = pairs[::50], "every 50th sample"
+    return what, [m for pair in pairs for m in pair]
 
 
 def _mat_bytes(arrays) -> bytes:

@@ -458,6 +458,9 @@ def warm_up(scratch: Path, cases: tuple[str, ...] = WARM_CASES, measured: bool =
 
     _workspace(scratch)
     if measured:
+        from .corpus import prepare
+
+        prepare(scratch / "corpus")
         for name in ("emps.yaml", "emps_can.yaml"):
             case = api.load_case(CASES / name)
             _SIMULATIONS[name] = (case, api.build_system(case), api.simulate(case))
