@@ -25,6 +25,10 @@ EVENT_LEVELS = 20  # events located to h / 2^20 (0.1 ns at 8 kHz)
 ANCHOR_EVERY = 5  # a direct matrix exponential every 5 levels, squared up in between
 OMEGA_H = 0.3  # RK4 sub-step from the fastest eigenvalue: |lambda| * h_sub <= 0.3
 PROGRESS_CHUNK = 20000  # ticks per call of the loop when progress is reported
+# RK4 sub-steps of a whole run that the automatic rule may choose: about a minute of computing
+# (a sub-step of the 15-state radar scanner costs ~6 us, measured). A plant needing more is
+# stiff for an explicit method at its sample period; it is run only if solver.substeps says so.
+MAX_AUTO_SUBSTEPS = 10_000_000
 
 
 def decode_key(key: int, counts: np.ndarray) -> np.ndarray:
@@ -165,7 +169,14 @@ def run_sampled(plant, controller, *, h: float, n_total: int, reference: np.ndar
     elif exact:
         nsub = 1  # not used: the exact path never sub-steps
     else:
-        nsub = max(2, int(math.ceil(h * fastest_rate(plant) / OMEGA_H)))
+        rate = fastest_rate(plant)
+        nsub = max(2, int(math.ceil(h * rate / OMEGA_H)))
+        if nsub * n_total > MAX_AUTO_SUBSTEPS:
+            raise AnalysisError(
+                f"{name}: the plant's fastest mode ({rate:.4g} rad/s, {rate / (2 * math.pi):.4g} Hz) needs {nsub} RK4 "
+                f"sub-steps per {h:g} s sample, {nsub * n_total:.3g} in all: the plant is stiff for an explicit method at "
+                "this sample period (minutes of computing); check the stiffnesses and ratios, or set solver.substeps to "
+                "run it anyway, or use solver: {method: variable, variable_method: Radau}")
     levels = EVENT_LEVELS if (exact and count) else 0
     cache = None
     if exact:

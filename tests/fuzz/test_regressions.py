@@ -7,6 +7,7 @@ replaced text is asserted to be there, so a changed case fails loudly instead of
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import shutil
@@ -543,3 +544,23 @@ def test_14_a_run_that_does_not_fit_in_memory_is_refused_at_once(cli, case_dir):
     path = write(case_dir, "long.yaml", text)
     expect_error(cli("simulate", path), 3, "simulate trapezoid: 1e+09 s in steps of 0.000125 s is 8e+12 samples",
                  "shorten duration, or record less often with output_step")
+
+
+def test_14_a_plant_too_stiff_for_rk4_is_refused_with_what_to_do(cli, case_dir):
+    """Found by the fuzzing: a strut ratio of 100 makes the radar scanner's fastest mode 157 kHz;
+    at its 1 kHz controller RK4 needs 3282 sub-steps a sample, which ran for minutes in silence."""
+    text = edited("aew_radar_scanner.yaml", ("between: [crescent, strut], ratio: [0.3, 1.0]", "between: [crescent, strut], ratio: [0.3, 100.0]"))
+    path = write(case_dir, "stiff_strut.yaml", text)
+    stderr = expect_error(cli("simulate", path), 3, "needs ", " RK4 sub-steps per 0.001 s sample", "set solver.substeps to run it anyway")
+    rate = float(re.search(r"fastest mode \(([0-9.e+]+) rad/s", stderr).group(1))
+    substeps = int(re.search(r"needs (\d+) RK4 sub-steps", stderr).group(1))
+    # the fastest eigenvalue of the plant, independently: numpy on the plant's state matrix with its
+    # actuator (the gear mesh engaged), against the message's 4 digits; the sub-step rule |lambda| h_sub <= 0.3
+    import mechsim
+    from mechsim.pipeline import simulation_setup
+
+    case = mechsim.load_case(path)
+    plant = simulation_setup(case, mechsim.build_system(case), case.analyses.simulate)[0]
+    fastest = float(np.max(np.abs(np.linalg.eigvals(plant.a))))
+    assert rate == pytest.approx(fastest, rel=1e-3)
+    assert abs(substeps - math.ceil(0.001 * fastest / 0.3)) <= 1
