@@ -72,10 +72,34 @@ class ModelError(MechsimError):
     exit_code = EXIT_BAD_INPUT
 
 
+class ArgumentError(MechsimError):
+    """A value given to a command or an API function (not read from the case file) does not fit
+    the case, e.g. a reduced order above the model's order. ``name`` is the argument."""
+
+    exit_code = EXIT_BAD_INPUT
+
+    def __init__(self, name: str, message: str):
+        self.name = name
+        self.message = message
+        super().__init__(f"{name}: {message}")
+
+
 class AnalysisError(MechsimError):
     """An analysis could not produce a trustworthy result (infeasible tuning, solver failure)."""
 
     exit_code = EXIT_ANALYSIS_FAILED
+
+
+class OutputError(MechsimError):
+    """An output path the user gave (or the default one) cannot be written: a read-only folder,
+    a file where a folder is needed, a file system that takes no files. The user's to fix."""
+
+    exit_code = EXIT_BAD_INPUT
+
+    def __init__(self, path: str, reason: str):
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"cannot write {self.path}: {reason}")
 
 
 class ReportError(MechsimError):

@@ -47,8 +47,13 @@ def reduce(case: str, method: str, order, tol, fmax, merge, as_json: bool, outpu
     if output is not None and output.suffix.lower() in (".yaml", ".yml") and method != "lumping":
         raise click.BadParameter("a .yaml output is a lumped case file: only --method lumping makes one", param_hint="-o")
     groups = tuple(tuple(name.strip() for name in group.split(",") if name.strip()) for group in merge) or None
+    from ..errors import ArgumentError
+
     loaded = api.load_case(case)
-    result = api.reduce(loaded, method=method, order=order, tol=tol, fmax=fmax, merge=groups, responses=False)
+    try:
+        result = api.reduce(loaded, method=method, order=order, tol=tol, fmax=fmax, merge=groups, responses=False)
+    except ArgumentError as error:  # an option that does not fit this case's model: a usage error
+        raise click.BadParameter(error.message, param_hint=f"--{error.name}") from None
     if output is not None:
         write_reduced(result, output, loaded)
     if as_json:
@@ -62,7 +67,7 @@ def write_reduced(result, output: Path, case) -> None:
 
     import numpy as np
 
-    from ..io.results import write_text_atomic
+    from ..io.results import write_bytes_atomic, write_text_atomic
 
     if output.suffix.lower() in (".yaml", ".yml"):
         from ..reduction.lumping import case_yaml
@@ -75,10 +80,7 @@ def write_reduced(result, output: Path, case) -> None:
     buffer = io.BytesIO()
     np.savez(buffer, A=model.a, B=model.b, C=model.c, D=model.d, state_names=np.array(model.state_names),
              input_names=np.array(model.input_names), output_names=np.array(model.output_names))
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(f".{output.name}.tmp")
-    tmp.write_bytes(buffer.getvalue())
-    tmp.replace(output)
+    write_bytes_atomic(output, buffer.getvalue())
 
 
 def format_result(name: str, r) -> str:
