@@ -33,6 +33,7 @@ _PUBLIC = {
     "frequency_analysis": "mechsim.api",
     "tune": "mechsim.api",
     "compare": "mechsim.api",
+    "kinematics": "mechsim.api",
     "write_outputs": "mechsim.api",
     "CaseResult": "mechsim.pipeline",
     "MechsimError": "mechsim.errors",

@@ -46,6 +46,7 @@ from .case import Case, case_from_text, load_case
 if TYPE_CHECKING:
     from .analysis.compare import ComparisonResult
     from .analysis.frequency import FrequencyResult
+    from .analysis.kinematics import KinematicsResult
     from .analysis.modal import ModalResult
     from .analysis.simulate import SimulationSet
     from .analysis.tune import TuneResult
@@ -54,7 +55,7 @@ if TYPE_CHECKING:
     from .reduction.base import ReductionResult
 
 __all__ = ["Case", "load_case", "case_from_text", "run_case", "build_system", "simulate", "modal_analysis", "reduce",
-           "frequency_analysis", "tune", "compare", "write_outputs"]
+           "frequency_analysis", "tune", "compare", "kinematics", "write_outputs"]
 
 
 def _case(case: Case | str | os.PathLike) -> Case:
@@ -179,6 +180,39 @@ def compare(case: Case | str | os.PathLike, simulation: SimulationSet | None = N
     if simulation is None:
         simulation = run_analysis("simulate", case, system, case.analyses.simulate)
     return run_analysis("compare", case, system, case.spec.measurement, {"simulate": simulation})
+
+
+def kinematics(case: Case | str | os.PathLike, *, pose=None, lengths=None, all_solutions: bool | None = None) -> KinematicsResult:
+    """Kinematics of the case's Stewart platform: ``pose`` (x, y, z [m], rx, ry, rz [rad] fixed-axis
+    angles) or six leg ``lengths`` [m] (default: the case's ``analyses.kinematics``); inverse
+    lengths and Jacobian condition, damped-Newton forward solution from the initial pose, and with
+    ``all_solutions`` every real forward solution."""
+    import dataclasses
+
+    from .case.schema import KinematicsSpec
+    from .errors import CaseError
+    from .pipeline import build_system as build
+    from .pipeline import run_analysis
+
+    case = _case(case)
+    if pose is not None and lengths is not None:
+        raise CaseError([case.problem("analyses.kinematics", "give a pose or leg lengths, not both")])
+    if pose is not None:
+        pose = tuple(float(x) for x in pose)
+        if len(pose) != 6:
+            raise CaseError([case.problem("analyses.kinematics", f"a pose is x, y, z, rx, ry, rz: six numbers, got {len(pose)}")])
+        spec = KinematicsSpec(position=pose[:3], orientation=pose[3:], all=bool(all_solutions))
+    elif lengths is not None:
+        spec = KinematicsSpec(lengths=tuple(float(x) for x in lengths), all=bool(all_solutions))
+    elif case.analyses.kinematics is not None:
+        spec = case.analyses.kinematics
+        if all_solutions is not None:
+            spec = dataclasses.replace(spec, all=all_solutions)
+    else:
+        raise CaseError([case.problem("analyses", "give a pose or leg lengths (the case has no analyses.kinematics)")])
+    if case.model.type != "stewart":
+        raise CaseError([case.problem("model.type", f"kinematics is of a Stewart platform, not of a {case.model.type} model")])
+    return run_analysis("kinematics", case, build(case), spec)
 
 
 def write_outputs(result: CaseResult, output_dir: str | os.PathLike, *, pdf: bool = False) -> dict:

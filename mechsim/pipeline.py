@@ -97,6 +97,16 @@ def build_system(case: Case) -> System:
         except DataError as error:
             raise CaseError([case.problem("model.file", str(error))]) from None
         return build_from_spec(spec, matrices=matrices)
+    if case.model.type in ("multibody", "stewart"):
+        from .errors import CaseError, ModelError
+
+        try:  # tables of prescribed motions are read here; the leg drives take the actuator and control sections
+            return build_from_spec(case.model, signal=lambda signal, key: load_signal(case, signal, key),
+                                   actuator=case.spec.actuator, control=case.spec.control)
+        except ModelError as error:
+            if getattr(error, "key_problems", None):
+                raise CaseError([case.problem(path, message) for path, message in error.key_problems]) from None
+            raise
     return build_from_spec(case.model)
 
 
@@ -187,7 +197,8 @@ def _simulate(case: Case, system: System, spec, earlier: dict, progress=None) ->
             if duration is None:
                 raise AnalysisError("simulate: give a duration (the reference has no natural end)")
         name = names.get(id(run)) or run.name or "run"
-        solver = SolverOptions(run.solver.method, run.solver.substeps, run.solver.rtol, run.solver.atol, run.solver.variable_method)
+        solver = SolverOptions(run.solver.method, run.solver.substeps, run.solver.rtol, run.solver.atol, run.solver.variable_method,
+                               run.solver.alpha, run.solver.step)
         results[name] = simulate(target, controller, duration=duration, reference=reference, disturbances=disturbances,
                                  x0=x0, solver=solver, output_step=run.output_step, name=name, progress=progress)
     return SimulationSet(results)
@@ -318,8 +329,19 @@ def _compare(case: Case, system: System, spec, earlier: dict) -> ComparisonResul
     return result
 
 
+def _kinematics(case: Case, system: System, spec, earlier: dict):
+    from .analysis.kinematics import stewart_kinematics
+
+    platform = getattr(system, "platform", None)
+    if platform is None:
+        raise AnalysisError("kinematics needs a Stewart platform (model type stewart)")
+    return stewart_kinematics(platform, position=spec.position, orientation=spec.orientation, lengths=spec.lengths,
+                              all_solutions=spec.all)
+
+
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
 ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
+    "kinematics": _kinematics,
     "modal": _modal,
     "reduce": _reduce,
     "frequency": _frequency,

@@ -138,6 +138,8 @@ class SolverOptions:
     rtol: float = 1e-8
     atol: float = 1e-12
     variable_method: str = "LSODA"
+    alpha: float = -0.1  # HHT-alpha of a system with its own integrator (multibody)
+    step: float | None = None  # its fixed step [s]
 
 
 def signals_on_ticks(h: float, count: int, reference, disturbances, input_names: tuple[str, ...]):
@@ -213,7 +215,7 @@ def simulate(
     if hasattr(system, "integrate"):  # a system with its own integrator (a multibody DAE)
         run = system.integrate(controller, duration=duration, reference=reference, disturbances=disturbances, x0=x0,
                                solver=solver, output_step=output_step, name=name, progress=progress)
-        sample_time = controller.base_period if sampled else None
+        sample_time = controller.base_period if sampled else getattr(system, "sample_time", None)
     elif method in ("zoh", "rk4") and not affine:
         raise AnalysisError(f"method {method!r} needs a piecewise-affine plant; use 'variable' (the reference solver)")
     elif sampled or method in ("zoh", "rk4"):
@@ -257,7 +259,7 @@ def simulate(
         command_unit = system.inputs[0].unit
         for key, unit, values, description in controller.signals(run.internals, run.reference, units, command_unit):
             signals[key] = Signal(key, unit, np.asarray(values, dtype=float), description)
-    else:
+    elif not hasattr(system, "integrate"):  # a system with its own integrator names its own signals
         signals["reference"] = Signal("reference", "", np.asarray(run.reference[:, 0], dtype=float), "open-loop command signal")
     return SimulationResult(name=name, time=np.asarray(run.time, float), signals=signals, simulated_time_s=float(duration),
                             wall_time_s=integrated - start, steps=int(run.steps), events=int(run.events), method=run.method,

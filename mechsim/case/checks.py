@@ -212,6 +212,8 @@ def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None
             ctx.error("analyses.tune.integral_overshoot", f"give an increasing window of overshoots, got [{low:g}, {high:g}]")
     if analyses.torque_speed is not None and (spec.actuator is None or spec.actuator.type == "force_source"):
         ctx.error("analyses.torque_speed", "a torque-speed characteristic needs a motor actuator (dc_motor, bldc or synchronous)")
+    if analyses.kinematics is not None and spec.model.type != "stewart":
+        ctx.error("analyses.kinematics", f"kinematics is of a Stewart platform (model type stewart), not of a {spec.model.type} model")
     runs = analyses.simulate
     if runs is None:
         return

@@ -51,6 +51,8 @@ def _builtin() -> None:
     register_kind(ModelKind("lumped", LumpedModelSpec, checks.check_lumped_case, accepts_actuator=True, simulates=True,
                             second_order=True))
     register_kind(ModelKind("state_space", StateSpaceModelSpec, checks.check_model_file, simulates=False))
+    # the 3-D kinds register themselves with their builders (mechsim.models.register)
+    from ..models import multibody  # noqa: F401
 
 
 _builtin()

@@ -237,9 +237,330 @@ class StateSpaceModelSpec:
     outputs: tuple[str, ...] | None = spec("Output names.", default=None, default_doc="y1, y2, ...")
 
 
+# --------------------------------------------------------------------------- 3-D multibody
+_VECTOR_ZERO = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RigidBodySpec:
+    """A rigid body of a 3-D multibody model: mass, inertia about its centre of mass, and the pose
+    and velocity of its centre of mass at t = 0 (global coordinates)."""
+
+    __example__ = "{name: link1, mass: 1 kg, inertia: [1, 1, 1], position: [0.5, 0, 0]}"
+
+    name: str = spec("Unique name of the body; 'ground' is the fixed frame.")
+    mass: float = spec("Mass [kg].", dimension="mass", minimum=0.0, exclusive=True)
+    inertia: tuple[float | tuple[float, float, float], ...] = spec(
+        "Inertia tensor about the centre of mass in the body frame: three principal values, or the three "
+        "rows of the full symmetric 3x3 matrix [kg*m^2].", dimension="inertia")
+    position: tuple[float, float, float] = spec("Centre of mass at t = 0, global [m].", dimension="length", default=_VECTOR_ZERO)
+    orientation: tuple[float, float, float] = spec(
+        "Fixed-axis X-Y-Z angles (rx, ry, rz) of the body frame at t = 0, A = Rz(rz) Ry(ry) Rx(rx) [rad].",
+        dimension="angle", default=_VECTOR_ZERO)
+    velocity: tuple[float, float, float] = spec(
+        "Velocity of the centre of mass at t = 0, global; projected onto the joints' velocity constraints [m/s].",
+        dimension="velocity", default=_VECTOR_ZERO)
+    angular_velocity: tuple[float, float, float] = spec(
+        "Angular velocity at t = 0, global; projected onto the joints' velocity constraints [rad/s].",
+        dimension="angular_velocity", default=_VECTOR_ZERO)
+
+
+@dataclass(frozen=True, kw_only=True)
+class JointSpec:
+    """A joint between two bodies (either may be 'ground'), its point and axis in global coordinates
+    at t = 0. Reactions are reported on the second body. Joint coordinates (translation along the
+    axis, rotation of the second body about it) are zero at t = 0."""
+
+    __example__ = "{name: shoulder, type: revolute, between: [ground, link1], at: [0, 0, 0], axis: [0, 0, 1]}"
+
+    name: str = spec("Unique name of the joint (signals <name>:Fx ...).")
+    type: Literal["spherical", "universal", "revolute", "prismatic", "cylindrical", "fixed"] = spec(
+        "spherical: a common point (3 equations); universal: a spherical joint whose cross axes stay "
+        "perpendicular (4); revolute: a hinge about the axis (5); prismatic: sliding along the axis, "
+        "relative rotation locked (5); cylindrical: sliding along and turning about the axis (4); "
+        "fixed: rigid (6).")
+    between: tuple[str, str] = spec("The two bodies joined, [first, second]; the reaction acts on the second.")
+    at: tuple[float, float, float] = spec("Joint point, global at t = 0 [m].", dimension="length")
+    axis: tuple[float, float, float] | None = spec(
+        "Joint axis, global at t = 0 (revolute, prismatic, cylindrical, and optionally fixed: the joint frame's "
+        "third axis) [direction, any length].", default=None)
+    axes: tuple[tuple[float, float, float], tuple[float, float, float]] | None = spec(
+        "Universal joint: the cross axes [fixed in the first body, fixed in the second], perpendicular at t = 0.",
+        default=None)
+    reference: tuple[float, float, float] | None = spec(
+        "A direction perpendicular to the axis that fixes the joint frame's first axis (reactions in the joint frame).",
+        default=None, default_doc="chosen from the axis")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DriverSpec:
+    """A driving constraint: a joint coordinate follows a signal (relative to its value at t = 0, so the
+    signal must start at 0). Its force is the signal <joint>:drive."""
+
+    __example__ = "{joint: elbow, position: {type: sine, amplitude: 10 deg, frequency: 0.5 Hz}}"
+
+    joint: str = spec("A revolute, prismatic or cylindrical joint.")
+    position: SignalSpec = spec("Prescribed coordinate [m for a translation, rad for a rotation].")
+    coordinate: Literal["translation", "rotation"] | None = spec(
+        "Which coordinate of a cylindrical joint.", default=None, default_doc="the joint's only (or first: translation) coordinate")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpringDamperSpec:
+    """A 3-D spring-damper between a point on each of two bodies (global at t = 0): tension
+    T = stiffness (L - length) + damping dL/dt + preload pulls the points together."""
+
+    type: Literal["spring_damper"] = spec("Force element kind.")
+    name: str = spec("Unique name (signals <name>:force, <name>:length).")
+    between: tuple[str, str] = spec("The two bodies (either may be 'ground').")
+    points: tuple[tuple[float, float, float], tuple[float, float, float]] = spec(
+        "The attachment points on the first and the second body, global at t = 0 [m].", dimension="length")
+    stiffness: float = spec("Stiffness [N/m].", dimension="linear_stiffness", default=0.0, minimum=0.0)
+    damping: float = spec("Damping [N*s/m].", dimension="linear_damping", default=0.0, minimum=0.0)
+    length: float | None = spec("Free length [m].", dimension="length", default=None, minimum=0.0,
+                                default_doc="the distance of the points at t = 0")
+    preload: float = spec("Tension added at every length [N].", dimension="force", default=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BushingSpec:
+    """A linear six-component bushing at a point between two bodies: diagonal stiffness and damping
+    along and about the global axes at t = 0 (a frame fixed in the first body); no deflection at t = 0."""
+
+    type: Literal["bushing"] = spec("Force element kind.")
+    name: str = spec("Unique name.")
+    between: tuple[str, str] = spec("The two bodies (either may be 'ground').")
+    at: tuple[float, float, float] = spec("Bushing point, global at t = 0 [m].", dimension="length")
+    stiffness: tuple[float, float, float] = spec("Translational stiffness x, y, z [N/m].", dimension="linear_stiffness",
+                                                 default=_VECTOR_ZERO, minimum=0.0)
+    damping: tuple[float, float, float] = spec("Translational damping [N*s/m].", dimension="linear_damping",
+                                               default=_VECTOR_ZERO, minimum=0.0)
+    rotational_stiffness: tuple[float, float, float] = spec("Rotational stiffness [N*m/rad].",
+                                                            dimension="torsional_stiffness", default=_VECTOR_ZERO, minimum=0.0)
+    rotational_damping: tuple[float, float, float] = spec("Rotational damping [N*m*s/rad].", dimension="torsional_damping",
+                                                          default=_VECTOR_ZERO, minimum=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class AppliedForceSpec:
+    """A constant force (global direction) at a point of a body."""
+
+    type: Literal["force"] = spec("Force element kind.")
+    name: str = spec("Unique name.")
+    body: str = spec("The body it acts on.")
+    force: tuple[float, float, float] = spec("Force, global components [N].", dimension="force")
+    at: tuple[float, float, float] | None = spec("Point of application, global at t = 0 [m].", dimension="length",
+                                                 default=None, default_doc="the centre of mass")
+
+
+@dataclass(frozen=True, kw_only=True)
+class AppliedTorqueSpec:
+    """A constant torque (global components) on a body."""
+
+    type: Literal["torque"] = spec("Force element kind.")
+    name: str = spec("Unique name.")
+    body: str = spec("The body it acts on.")
+    torque: tuple[float, float, float] = spec("Torque, global components [N*m].", dimension="torque")
+
+
+@dataclass(frozen=True, kw_only=True)
+class JointForceSpec:
+    """A force (translation) or torque (rotation) along a joint coordinate, on the joint's second
+    body and against its first: constant, a spring-damper on the coordinate, or a model input that
+    analyses.simulate.disturbances drive (and that linear models take as their input)."""
+
+    __example__ = "{type: joint_force, name: motor, joint: shoulder, input: true}"
+
+    type: Literal["joint_force"] = spec("Force element kind.")
+    name: str = spec("Unique name (signal <name>:force; the input's name).")
+    joint: str = spec("A revolute, prismatic or cylindrical joint.")
+    coordinate: Literal["translation", "rotation"] | None = spec(
+        "Which coordinate of a cylindrical joint.", default=None, default_doc="the joint's first coordinate")
+    value: float = spec("Constant force or torque [N or N*m].", default=0.0, quantity=True)
+    stiffness: float = spec("Spring on the coordinate, -stiffness * q [N/m or N*m/rad].", default=0.0, quantity=True, minimum=0.0)
+    damping: float = spec("Damper on the coordinate rate [N*s/m or N*m*s/rad].", default=0.0, quantity=True, minimum=0.0)
+    input: bool = spec("Also a model input of this name (force added to value).", default=False)
+
+
+ForceElementSpec = SpringDamperSpec | BushingSpec | AppliedForceSpec | AppliedTorqueSpec | JointForceSpec
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinearizationSpec:
+    """Where modal analysis and reduction linearise a multibody model: minimal coordinates (the null
+    space of the constraint Jacobian) with the geometric stiffness of the constraint forces."""
+
+    about: Literal["equilibrium", "initial"] = spec(
+        "equilibrium: the static equilibrium under gravity found by Newton from the initial configuration; "
+        "initial: the initial configuration itself (then it must be in equilibrium for symmetric K).",
+        default="equilibrium")
+    independent: tuple[str, ...] | None = spec(
+        "Independent coordinates <body>:x|y|z|phix|phiy|phiz (as many as the degrees of freedom).", default=None,
+        default_doc="chosen by QR with column pivoting of the constraint Jacobian")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MultibodyModelSpec:
+    """3-D rigid multibody system: bodies in absolute coordinates (centre of mass and Euler
+    parameters), joints, driving constraints and force elements; the index-3 DAE is integrated by
+    HHT-alpha (Negrut et al. 2007) and joint reactions come from the Lagrange multipliers."""
+
+    __example__ = "{type: multibody, gravity: [0, -10, 0], bodies: [...], joints: [...]}"
+
+    type: Literal["multibody"] = spec("Model kind.")
+    gravity: tuple[float, float, float] = spec("Gravitational acceleration, global [m/s^2].", dimension="acceleration",
+                                               default=(0.0, 0.0, -9.81))
+    bodies: tuple[RigidBodySpec, ...] = spec("Rigid bodies (at least one).")
+    joints: tuple[JointSpec, ...] = spec("Joints.", default=())
+    drivers: tuple[DriverSpec, ...] = spec("Driving constraints on joint coordinates.", default=())
+    forces: tuple[ForceElementSpec, ...] = spec("Force elements.", default=())
+    linearization: LinearizationSpec = spec("Linearisation for modal analysis and reduction.",
+                                            default_factory=LinearizationSpec)
+
+
+# --------------------------------------------------------------------------- the Stewart platform
+@dataclass(frozen=True, kw_only=True)
+class StewartBaseSpec:
+    """The six base joint points: on a circle around the `up` axis (radius and angles) in the plane
+    through the origin, or given explicitly."""
+
+    __exactly_one__ = (("radius", "points"),)
+    __example__ = "{radius: 0.27 m, angles: [-10 deg, 10 deg, 110 deg, 130 deg, 230 deg, 250 deg]}"
+
+    radius: float | None = spec("Radius of the joint circle [m].", dimension="length", default=None, minimum=0.0, exclusive=True)
+    angles: tuple[float, ...] | None = spec(
+        "Six angles, counter-clockwise about `up` from the first horizontal axis (x for up = z or y, y for "
+        "up = x): for up = y a point is (r cos a, 0, -r sin a) [rad].", dimension="angle", default=None)
+    points: tuple[tuple[float, float, float], ...] | None = spec("Six joint points, global [m].", dimension="length", default=None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StewartPlatformSpec:
+    """The moving platform: its six joint points (a circle around its centre of mass, or explicit
+    points in its frame), mass, inertia and initial pose. Its centre of mass is its frame origin."""
+
+    __exactly_one__ = (("radius", "points"),)
+    __example__ = "{radius: 0.15 m, angles: [...], mass: 1.79 kg, inertia: [0.0101, 0.0201, 0.0101], height: 0.3565 m}"
+
+    radius: float | None = spec("Radius of the platform's joint circle [m].", dimension="length", default=None,
+                                minimum=0.0, exclusive=True)
+    angles: tuple[float, ...] | None = spec("Six angles, as for the base [rad].", dimension="angle", default=None)
+    points: tuple[tuple[float, float, float], ...] | None = spec(
+        "Six joint points in the platform frame, relative to its centre of mass [m].", dimension="length", default=None)
+    mass: float = spec("Mass [kg].", dimension="mass", minimum=0.0, exclusive=True)
+    inertia: tuple[float | tuple[float, float, float], ...] = spec(
+        "Inertia about the centre of mass in the platform frame: three principal values or three rows of 3x3 [kg*m^2].",
+        dimension="inertia")
+    height: float | None = spec(
+        "Height of the platform's joint plane (its centre of mass) above the base joint plane at t = 0, along `up` [m].",
+        dimension="length", default=None)
+    position: tuple[float, float, float] | None = spec("Centre of mass at t = 0, global (instead of height) [m].",
+                                                       dimension="length", default=None)
+    orientation: tuple[float, float, float] = spec("Fixed-axis X-Y-Z angles of the platform at t = 0 [rad].",
+                                                   dimension="angle", default=_VECTOR_ZERO, default_doc="level")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LegPartSpec:
+    """One body of a leg, its centre of mass at its middle on the leg axis: a uniform solid cylinder
+    (mass, radius, length) or mass, length and principal inertias."""
+
+    __exactly_one__ = (("radius", "inertia"),)
+    __example__ = "{mass: 0.3 kg, radius: 15 mm, length: 0.25 m}"
+
+    mass: float = spec("Mass [kg].", dimension="mass", minimum=0.0, exclusive=True)
+    length: float = spec("Length along the leg (its centre of mass is at half of it from its joint) [m].",
+                         dimension="length", minimum=0.0, exclusive=True)
+    radius: float | None = spec("Radius of the uniform cylinder [m].", dimension="length", default=None, minimum=0.0,
+                                exclusive=True)
+    inertia: tuple[float, float, float] | None = spec(
+        "Principal inertias (transverse, transverse, axial) about the centre of mass [kg*m^2].",
+        dimension="inertia", default=None, minimum=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StewartLegsSpec:
+    """The six legs, alike: a lower body at the base and an upper body at the platform joined by a
+    prismatic joint along the leg."""
+
+    lower: LegPartSpec = spec("The body at the base (joints lower1..6).")
+    upper: LegPartSpec = spec("The body at the platform (joints upper1..6).")
+    stiffness: float | None = spec(
+        "Compliant legs: a spring along each prismatic joint pulls the stroke towards the drive's (instead of a "
+        "driving constraint); needed for modal analysis [N/m].", dimension="linear_stiffness", default=None,
+        minimum=0.0, exclusive=True, default_doc="rigid legs")
+    damping: float = spec("Damper beside the leg spring [N*s/m].", dimension="linear_damping", default=0.0, minimum=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PoseSpec:
+    """Platform pose signals added to the initial pose; a component left out stays at its initial value."""
+
+    x: SignalSpec | None = spec("Centre of mass x [m].", default=None)
+    y: SignalSpec | None = spec("Centre of mass y [m].", default=None)
+    z: SignalSpec | None = spec("Centre of mass z [m].", default=None)
+    rx: SignalSpec | None = spec("Fixed-axis angle about x [rad].", default=None)
+    ry: SignalSpec | None = spec("Fixed-axis angle about y [rad].", default=None)
+    rz: SignalSpec | None = spec("Fixed-axis angle about z [rad].", default=None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PoseDriveSpec:
+    """A platform pose trajectory; inverse kinematics turns it into the six leg strokes."""
+
+    __example__ = "{pose: {y: {type: sine, amplitude: 10 mm, frequency: 0.5 Hz}, rx: {type: sine, amplitude: 2 deg, frequency: 0.25 Hz}}}"
+
+    pose: PoseSpec = spec("The pose signals.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LegDriveSpec:
+    """A drive train in every leg (seed 000's BLDC motor on a ball screw): the case's `actuator`
+    section is each leg's motor (its input is motor_torque), the `control` section each leg's
+    cascade, measuring the outputs stroke [m], stroke_rate [m/s] and motor_speed [rad/s]; the
+    legs follow `drive` as the cascade's position set-point. The screw is rigid: the stroke is
+    pitch / (2 pi) times the motor angle."""
+
+    __example__ = "{rotor_inertia: 61.7e-6 kg*m^2, pitch: 5 mm, loss_torque: 0.04 N*m}"
+
+    rotor_inertia: float = spec("Inertia of motor rotor, clutch and screw about the screw axis [kg*m^2].",
+                                dimension="inertia", minimum=0.0, exclusive=True)
+    pitch: float = spec("Lead of the ball screw: stroke per revolution [m].", dimension="length", minimum=0.0, exclusive=True)
+    loss_torque: float = spec("Coulomb loss torque of the screw, against the motor's motion (stuck below it) [N*m].",
+                              dimension="torque", default=0.0, minimum=0.0)
+    viscous: float = spec("Viscous friction on the stroke [N*s/m].", dimension="linear_damping", default=0.0, minimum=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StewartModelSpec:
+    """6-6 Stewart platform (seed 002) as a 3-D multibody model: the platform and two bodies per leg
+    (13 bodies), joints lower1..6 at the base, prismatic leg1..6, spherical upper1..6 at the platform;
+    the legs follow `drive` by driving constraints, compliant legs or a drive train per leg."""
+
+    __example__ = "{type: stewart, up: y, base: {...}, platform: {...}, legs: {...}, drive: [...]}"
+
+    type: Literal["stewart"] = spec("Model kind.")
+    gravity: tuple[float, float, float] | None = spec("Gravitational acceleration, global [m/s^2].",
+                                                      dimension="acceleration", default=None,
+                                                      default_doc="9.81 m/s^2 against `up`")
+    up: Literal["x", "y", "z"] = spec("Axis the joint circles lie around (the seed's frame is y up).", default="z")
+    base: StewartBaseSpec = spec("Base joint points.")
+    platform: StewartPlatformSpec = spec("The platform.")
+    legs: StewartLegsSpec = spec("The legs.")
+    base_joint: Literal["spherical", "universal"] = spec(
+        "Joints at the base; universal joints also lock each leg's spin about its own axis.", default="spherical")
+    drive: tuple[SignalSpec, ...] | PoseDriveSpec | None = spec(
+        "Six leg strokes added to the initial leg lengths (leg 1..6) [m], or a platform pose trajectory "
+        "{pose: ...}.", default=None, default_doc="legs held at their initial lengths")
+    actuators: LegDriveSpec | None = spec("A drive train in every leg, closed-loop on `drive`.", default=None,
+                                          default_doc="the legs follow `drive` exactly")
+    linearization: LinearizationSpec = spec("Linearisation for modal analysis and reduction.",
+                                            default_factory=LinearizationSpec)
+
+
 # the built-in model kinds (the key reference documents them); mechsim.models.register adds kinds
 # to this union at run time (mechsim.case.registry)
-ModelSpec = LumpedModelSpec | StateSpaceModelSpec
+ModelSpec = LumpedModelSpec | StateSpaceModelSpec | MultibodyModelSpec | StewartModelSpec
 
 
 # --------------------------------------------------------------------------- actuators
@@ -498,13 +819,20 @@ class SolverSpec:
     samples, each mode's maps built when the run first enters it, and uses RK4 with event location
     for models with smooth non-linear elements; 'rk4' always sub-steps; 'variable' is the
     reference solver: a SciPy variable-step integrator restarted at every mode event (between the
-    samples of a sampled controller; the only one for continuous controllers and open loop)."""
+    samples of a sampled controller; the only one for continuous controllers and open loop).
+    Multibody and Stewart models: 'auto' and 'hht' are HHT-alpha on the index-3 DAE with fixed
+    ``step``; 'variable' is their reference path (index 1 with Baumgarte stabilisation, SciPy's
+    ``variable_method`` at ``rtol``/``atol``)."""
 
-    method: Literal["auto", "zoh", "rk4", "variable"] = spec("Integration method.", default="auto")
+    method: Literal["auto", "zoh", "rk4", "variable", "hht"] = spec("Integration method.", default="auto")
     substeps: int | None = spec("RK4 sub-steps per sample.", default=None, minimum=1, default_doc="from the fastest eigenvalue (omega*h <= 0.3)")
     rtol: float = spec("Relative tolerance (variable-step solver).", default=1e-8, minimum=0.0, exclusive=True)
     atol: float = spec("Absolute tolerance (variable-step solver).", default=1e-12, minimum=0.0, exclusive=True)
     variable_method: Literal["LSODA", "RK45", "DOP853", "Radau", "BDF"] = spec("SciPy method for 'variable'.", default="LSODA")
+    alpha: float = spec("HHT-alpha numerical damping (0: none, the trapezoidal rule; -1/3: most).", default=-0.1,
+                        minimum=-1.0 / 3.0, maximum=0.0)
+    step: float | None = spec("HHT time step [s].", dimension="time", default=None, minimum=0.0, exclusive=True,
+                              default_doc="1 ms; with leg drives the controller's fastest period")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -594,6 +922,24 @@ class TuneSpec:
 
 
 @dataclass(frozen=True, kw_only=True)
+class KinematicsSpec:
+    """Kinematics of a Stewart platform: the leg lengths of a pose (inverse), the pose of leg
+    lengths by damped Newton from the initial pose (forward), and optionally all real poses of
+    those leg lengths (monodromy and homotopy continuation on the 40 complex solutions)."""
+
+    __exactly_one__ = (("position", "lengths"),)
+    __example__ = "{lengths: [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071], all: true}"
+
+    position: tuple[float, float, float] | None = spec("Pose: the platform's centre of mass [m].", dimension="length",
+                                                       default=None)
+    orientation: tuple[float, float, float] | None = spec("Pose: fixed-axis X-Y-Z angles [rad].", dimension="angle",
+                                                          default=None, default_doc="the initial orientation")
+    lengths: tuple[float, ...] | None = spec("Six leg lengths, base joint point to platform joint point [m].",
+                                             dimension="length", default=None, minimum=0.0, exclusive=True)
+    all: bool = spec("Also every real forward solution of the leg lengths.", default=False)
+
+
+@dataclass(frozen=True, kw_only=True)
 class AnalysesSpec:
     """What `mechsim run` does with the case."""
 
@@ -603,6 +949,7 @@ class AnalysesSpec:
     tune: TuneSpec | None = spec("Controller tuning.", default=None)
     simulate: SimulateSpec | tuple[SimulateSpec, ...] | None = spec("Time-domain simulation run(s).", default=None)
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
+    kinematics: KinematicsSpec | None = spec("Stewart platform kinematics.", default=None)
 
 
 # --------------------------------------------------------------------------- measurement

@@ -26,6 +26,7 @@ COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
     "batch": "mechsim.cli.batch:batch",
     "frequency": "mechsim.cli.frequency:frequency",
+    "kinematics": "mechsim.cli.kinematics:kinematics",
     "modal": "mechsim.cli.modal:modal",
     "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
@@ -42,6 +43,7 @@ Examples:
   mechsim reduce cases/sicomat_5m4s.yaml --method balanced --order 6
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
+  mechsim kinematics cases/stewart_dietmaier.yaml --all
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
   mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600
 

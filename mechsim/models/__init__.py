@@ -36,7 +36,7 @@ def register(model_type: str, *, spec: type | None = None, check: Callable | Non
 
 def build_system(model_spec, **inputs):
     """Build the System a case's ``model`` section describes."""
-    from . import drivetrain, statespace  # noqa: F401  (register "lumped" and "state_space")
+    from . import drivetrain, multibody, statespace  # noqa: F401  (register "lumped", "multibody", "stewart", "state_space")
 
     try:
         builder = _BUILDERS[model_spec.type]

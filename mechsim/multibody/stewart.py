@@ -119,28 +119,35 @@ class _LegStroke:
         p = self.platform
         base = p.geometry.base[self.leg]
         local = p.geometry.platform[self.leg]
-        angles0 = np.asarray(p.orientation, dtype=float)
-        out = np.zeros((3, value.shape[0]))
-        for k in range(value.shape[0]):
-            r = np.asarray(p.position) + value[k, :3]
-            ang = angles0 + value[k, 3:]
-            a = matrix_from_xyz(ang)
-            tm = xyz_rate_matrix(ang)
-            w = tm @ rate[k, 3:]
-            # d/dt of the columns of T: ex' = (rz' ez + ry' ey) x ex, ey' = rz' ez x ey
-            ex, ey, ez = tm[:, 0], tm[:, 1], tm[:, 2]
-            ex_dot = np.cross(rate[k, 5] * ez + rate[k, 4] * ey, ex)
-            ey_dot = np.cross(rate[k, 5] * ez, ey)
-            dw = tm @ acc[k, 3:] + rate[k, 3] * ex_dot + rate[k, 4] * ey_dot
-            s = a @ local
-            leg = r + s - base
-            length = np.linalg.norm(leg)
-            u = leg / length
-            dl = rate[k, :3] + np.cross(w, s)
-            ldot = u @ dl
-            ddl = acc[k, :3] + np.cross(dw, s) + np.cross(w, np.cross(w, s))
-            out[:, k] = (length - self.length0, ldot, u @ ddl + (dl @ dl - ldot**2) / length)
-        return out[0], out[1], out[2]
+        r = np.asarray(p.position) + value[:, :3]
+        ang = np.asarray(p.orientation, dtype=float) + value[:, 3:]
+        cx, sx = np.cos(ang[:, 0]), np.sin(ang[:, 0])
+        cy, sy = np.cos(ang[:, 1]), np.sin(ang[:, 1])
+        cz, sz = np.cos(ang[:, 2]), np.sin(ang[:, 2])
+        # A = Rz Ry Rx, row by row, for every instant
+        a = np.empty((ang.shape[0], 3, 3))
+        a[:, 0] = np.column_stack([cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx])
+        a[:, 1] = np.column_stack([sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx])
+        a[:, 2] = np.column_stack([-sy, cy * sx, cy * cx])
+        # the columns of T (omega = T d(rx, ry, rz)/dt): ex = Rz Ry e_x, ey = Rz e_y, ez = e_z
+        zero = np.zeros_like(cz)
+        ex = np.column_stack([cz * cy, sz * cy, -sy])
+        ey = np.column_stack([-sz, cz, zero])
+        ez = np.column_stack([zero, zero, zero + 1.0])
+        w = ex * rate[:, 3:4] + ey * rate[:, 4:5] + ez * rate[:, 5:6]
+        # d/dt of the columns of T: ex' = (rz' ez + ry' ey) x ex, ey' = rz' ez x ey
+        ex_dot = np.cross(rate[:, 5:6] * ez + rate[:, 4:5] * ey, ex)
+        ey_dot = np.cross(rate[:, 5:6] * ez, ey)
+        dw = ex * acc[:, 3:4] + ey * acc[:, 4:5] + ez * acc[:, 5:6] + rate[:, 3:4] * ex_dot + rate[:, 4:5] * ey_dot
+        s = a @ local
+        leg = r + s - base
+        length = np.linalg.norm(leg, axis=1)
+        u = leg / length[:, None]
+        dl = rate[:, :3] + np.cross(w, s)
+        ldot = np.einsum("ki,ki->k", u, dl)
+        ddl = acc[:, :3] + np.cross(dw, s) + np.cross(w, np.cross(w, s))
+        lddot = np.einsum("ki,ki->k", u, ddl) + (np.einsum("ki,ki->k", dl, dl) - ldot**2) / length
+        return length - self.length0, ldot, lddot
 
 
 @dataclass(frozen=True, eq=False)

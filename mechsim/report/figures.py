@@ -383,3 +383,133 @@ def tube_plot(signal):
     axis.set_title(f"{signal.name}: tolerance tube")
     axis.legend(fontsize=7, loc="best")
     return figure
+
+
+# --------------------------------------------------------------------------- 3-D multibody (issue 13)
+# Self-contained: these figures read only the signals of a multibody run (SimulationResult) --
+# the Stewart platform's joint points leg<i>:base_x|y|z and leg<i>:top_x|y|z, leg<i>:length|force,
+# the joints' reactions <joint>:Fx|Fy|Fz, the drives' leg<i>:motor_current and leg<i>:position_error.
+
+LEG_COLOURS = MODE_COLOURS[:6]
+
+
+def is_stewart_run(run) -> bool:
+    return all(f"leg{i}:top_x" in run.signals for i in range(1, 7))
+
+
+def is_multibody_run(run) -> bool:
+    return is_stewart_run(run) or any(name.endswith(":dwx") for name in run.signals)  # a body's angular acceleration
+
+
+def _stacked(run, panels, title: str):
+    """Stacked panels sharing the time axis: ``panels`` = [(names, labels, y label), ...]."""
+    plt = _pyplot()
+    panels = [(names, labels, ylabel) for names, labels, ylabel in panels if any(n in run.signals for n in names)]
+    figure, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.8 * len(panels) + 0.6), sharex=True, squeeze=False,
+                                layout="constrained")
+    for axis, (names, labels, ylabel) in zip(axes[:, 0], panels):
+        for colour, name, label in zip(MODE_COLOURS * 2, names, labels):
+            if name in run.signals:
+                axis.plot(*envelope(run.time, run.signals[name].values), color=colour, linewidth=1.0, label=label)
+        axis.set_ylabel(ylabel, fontsize=8)
+        axis.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    axes[0, 0].set_title(title, fontsize=9)
+    axes[-1, 0].set_xlabel("time [s]")
+    return figure
+
+
+def platform_pose(run, body: str = "platform"):
+    """Centre of mass and fixed-axis X-Y-Z angles of a body over time."""
+    return _stacked(run, [([f"{body}:{a}" for a in "xyz"], list("xyz"), f"{body} centre of mass [m]"),
+                          ([f"{body}:r{a}" for a in "xyz"], [f"r{a}" for a in "xyz"], f"{body} angles [rad]")],
+                    f"Pose of the {body} (angles: fixed-axis X-Y-Z, A = Rz Ry Rx)")
+
+
+def stewart_legs(run):
+    """Leg lengths (base joint point to platform joint point) and axial leg forces (tension positive)."""
+    legs = range(1, 7)
+    return _stacked(run, [([f"leg{i}:length" for i in legs], [f"leg {i}" for i in legs], "leg length [m]"),
+                          ([f"leg{i}:force" for i in legs], [f"leg {i}" for i in legs], "leg force [N] (tension +)")],
+                    "Legs: lengths and axial forces")
+
+
+def joint_reactions(run, joints: list[str], title: str):
+    """Reaction force components of joints on their second bodies (global frame)."""
+    return _stacked(run, [([f"{j}:F{a}" for j in joints], joints, f"F{a} [N]") for a in "xyz"], title)
+
+
+def leg_drives(run):
+    """Motor currents, tracking errors (stroke set-point minus stroke) and motor speeds of the leg drives."""
+    legs = range(1, 7)
+    labels = [f"leg {i}" for i in legs]
+    return _stacked(run, [([f"leg{i}:motor_current" for i in legs], labels, "motor current [A]"),
+                          ([f"leg{i}:position_error" for i in legs], labels, "tracking error [m]"),
+                          ([f"leg{i}:motor_speed" for i in legs], labels, "motor speed [rad/s]")],
+                    "Leg drives: currents, tracking errors, speeds")
+
+
+def stewart_sketch(run, count: int = 4):
+    """The platform, its legs and the base at ``count`` instants spread over the run (3-D)."""
+    plt = _pyplot()
+    signals = run.signals
+    base = np.array([[signals[f"leg{i}:base_{a}"].values[0] for a in "xyz"] for i in range(1, 7)])
+    tops = np.stack([np.column_stack([signals[f"leg{i}:top_{a}"].values for a in "xyz"]) for i in range(1, 7)], axis=1)
+    # draw with the plot's vertical axis along the base-to-platform direction (the model's up axis)
+    up = int(np.argmax(np.abs(tops[0].mean(axis=0) - base.mean(axis=0))))
+    order = {0: (1, 2, 0), 1: (0, 2, 1), 2: (0, 1, 2)}[up]
+    flip = -1.0 if up == 1 else 1.0  # (x, -z, y) keeps a right-handed frame for y up
+    names = "xyz"
+    labels = [names[order[0]], ("-" if up == 1 else "") + names[order[1]], names[order[2]]]
+
+    def view(points):
+        points = np.asarray(points)
+        return points[..., order[0]], flip * points[..., order[1]], points[..., order[2]]
+
+    instants = np.unique(np.linspace(0, run.time.size - 1, count).round().astype(int))
+    figure = plt.figure(figsize=(7.0, 6.4), layout="constrained")
+    everything = np.vstack([base, tops.reshape(-1, 3)])
+    low, high = everything.min(axis=0), everything.max(axis=0)
+    centre, half = (low + high) / 2, max(float(np.max(high - low)) / 2, 1e-9)
+    for k, index in enumerate(instants, 1):
+        axis = figure.add_subplot(2, (len(instants) + 1) // 2, k, projection="3d")
+        ring = np.vstack([base, base[:1]])
+        axis.plot(*view(ring), color="#404040", linewidth=1.2)
+        top = tops[index]
+        axis.plot(*view(np.vstack([top, top[:1]])), color=COLOURS["full"], linewidth=1.6)
+        for i in range(6):
+            axis.plot(*view(np.vstack([base[i], top[i]])), color=LEG_COLOURS[i], linewidth=1.4)
+        for value, limits in zip(view(centre[None]), ("x", "y", "z")):
+            getattr(axis, f"set_{limits}lim")(float(value[0]) - half, float(value[0]) + half)
+        axis.set_box_aspect((1, 1, 1))
+        axis.set_xlabel(f"{labels[0]} [m]", fontsize=7)
+        axis.set_ylabel(f"{labels[1]} [m]", fontsize=7)
+        axis.set_zlabel(f"{labels[2]} [m]", fontsize=7)
+        axis.tick_params(labelsize=6)
+        axis.set_title(f"t = {run.time[index]:.4g} s", fontsize=8)
+    figure.suptitle("Stewart platform: base (grey), platform (blue) and legs 1-6", fontsize=9)
+    return figure
+
+
+def multibody_figures(run) -> dict:
+    """The figures of one multibody run, by name (empty for other runs)."""
+    if not is_multibody_run(run):
+        return {}
+    out = {}
+    if is_stewart_run(run):
+        out["pose"] = platform_pose(run)
+        out["legs"] = stewart_legs(run)
+        out["upper_reactions"] = joint_reactions(run, [f"upper{i}" for i in range(1, 7)],
+                                                 "Reactions of the upper joints on the platform (global)")
+        out["lower_reactions"] = joint_reactions(run, [f"lower{i}" for i in range(1, 7)],
+                                                 "Reactions of the base joints on the lower legs (global)")
+        if "leg1:motor_current" in run.signals:
+            out["drives"] = leg_drives(run)
+        out["sketch"] = stewart_sketch(run)
+        return out
+    bodies = [name[: -len(":dwx")] for name in run.signals if name.endswith(":dwx")]
+    for body in bodies[:6]:
+        out[f"pose_{body}"] = platform_pose(run, body)
+    joints = [name[: -len(":Fx")] for name in run.signals if name.endswith(":Fx")]
+    if joints:
+        out["reactions"] = joint_reactions(run, joints[:8], "Joint reactions on the joints' second bodies (global)")
+    return out

@@ -155,6 +155,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         measurement=case.spec.measurement,
         figures=figures,
         wall_times=case_result.wall_times,
+        kinematics=case_result.results.get("kinematics"),
     )
 
 
@@ -169,7 +170,13 @@ def build_figures(case_result) -> dict[str, str]:
     simulation = case_result.results.get("simulate")
     if simulation is not None:
         runs = list(simulation.runs.values())
-        out["time_histories"] = fig.to_svg(fig.time_histories(runs, fig.simulation_panels(runs[0])))
+        # multibody runs have their own figures (templates/multibody.html.j2); the others the time histories
+        multibody = {run.name: fig.multibody_figures(run) for run in runs}
+        for run_name, figures in multibody.items():
+            for key, figure in figures.items():
+                out[f"multibody_{run_name}_{key}"] = fig.to_svg(figure)
+        if not any(multibody.values()):
+            out["time_histories"] = fig.to_svg(fig.time_histories(runs, fig.simulation_panels(runs[0])))
     curves = case_result.results.get("torque_speed")
     if curves is not None:
         out["torque_speed"] = fig.to_svg(fig.torque_speed_curves(curves))
