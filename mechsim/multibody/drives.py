@@ -20,8 +20,15 @@ held over each controller sample):
 2. the six strokes over the step -- the quintic with the drive's stroke, stroke rate and stroke
    acceleration at both ends, so the prescribed motion is twice continuously differentiable --
    drive the legs' prismatic joints of the multibody model (driving constraints);
-3. HHT advances the DAE one step; the driving constraints' multipliers are the screw forces
-   ``F_(n+1)`` (``leg<i>:drive``, the force on each upper leg body along the leg).
+3. HHT advances the DAE one step; at its end the index-1 equations at ``(q, v)_(n+1)`` with the
+   drives' stroke accelerations give the accelerations and multipliers: the driving
+   constraints' multipliers are the screw forces ``F_(n+1)`` (``leg<i>:drive``, the force on each
+   upper leg body along the leg), and every reported reaction balances the bodies' inertia at the
+   drives' accelerations exactly. (HHT's own multipliers follow the prescribed *positions* only;
+   the drives' accelerations kink at every step -- the motor current ramps under a held voltage
+   -- and HHT's accelerations ring at the step frequency: measured on ``stewart_bldc.yaml``,
+   0.1 N rms on 5 N leg forces, where the index-1 forces minus the prescribed-motion forces are
+   the leg-space inertia times the tracking error's acceleration to 0.7 %.)
 
 The screw force enters the heavy side and the motion the light side: the motor's reflected
 inertia ``J (2 pi / pitch)^2`` (~100 kg on a 5 mm screw) dwarfs the platform's mass seen by one
@@ -76,6 +83,14 @@ class StrokePieces:
         c5 = (6 * d0 - 3 * d1 * h + d2 * h * h / 2) / h**5
         self.t0 = t0
         self.coefficients = np.array([c0, c1, c2, c3, c4, c5])
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """(value, rate, acceleration) at one instant."""
+        tau = t - self.t0
+        c0, c1, c2, c3, c4, c5 = self.coefficients.tolist()
+        return (c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5)))),
+                c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5))),
+                2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5)))
 
     def sample(self, t):
         tau = np.atleast_1d(np.asarray(t, dtype=float)) - self.t0
@@ -270,7 +285,9 @@ class DrivenStewart:
                 refs[i] = np.column_stack(motion.sample(tick_times))
 
         model = self.mechanics.model
-        driver_rows = [model.driver_rows[f"leg{i}"][0] for i in range(1, 7)]
+        if model.nsig != 6 or any(model._signals[i].source is not self.pieces[i] for i in range(6)):
+            raise ModelError(f"{self.name}: the platform's only time signals must be the six leg strokes")
+        driver_rows = np.array([model.driver_rows[f"leg{i}"][0] for i in range(1, 7)])
         xs = np.zeros((6, n_x))
         ws = np.zeros((6, n_w))
         modes = np.zeros((6, count), dtype=np.int64)
@@ -323,6 +340,17 @@ class DrivenStewart:
             forces = np.array([lam[r] for r in driver_rows])
         sim = HHT(model, step=step, alpha=getattr(solver, "alpha", -0.1), state=State(0.0, init.q, init.v, a, lam))
         previous = forces.copy()
+        # the consistent accelerations and multipliers at every step (own workspace: HHT keeps its own)
+        from . import _kernel as K
+
+        tables = model.tables
+        work, index1 = K.workspace(tables), K.solver(tables, 1)
+        no_inputs, no_rates = np.zeros(1), np.zeros(model.m)
+        hist_q, hist_v = np.empty((n_steps + 1, model.n)), np.empty((n_steps + 1, model.n))
+        hist_a, hist_l = np.empty((n_steps + 1, model.n)), np.empty((n_steps + 1, model.m))
+        hist_s = np.empty((n_steps + 1,) + model.sample_signals([0.0]).shape[1:])
+        hist_q[0], hist_v[0], hist_a[0], hist_l[0] = init.q, init.v, a, lam
+        hist_s[0] = model.sample_signals([0.0])[0]
 
         n_rec = n_steps // every + 1
         rec_x = np.zeros((n_rec, 6 * (n_x + n_i + 3)))
@@ -359,9 +387,13 @@ class DrivenStewart:
                 events += int(status[i, _loop.W_EVENTS])
                 ends[i] = leg_motion(i)
                 self.pieces[i].set(t, t + step, begin, ends[i])
-            sim.advance(t + step)
-            lam = sim.state.lam
-            previous, forces = forces, np.array([lam[r] for r in driver_rows])
+            state = sim.advance(t + step)
+            sig = np.array([piece.at(t + step) for piece in self.pieces])  # the model's signals: the six strokes
+            if not K.accelerations(tables, work, index1, state.q, state.v, sig, no_inputs, no_rates, 0.0, 0.0,
+                                   hist_a[k + 1], hist_l[k + 1]):
+                raise AnalysisError(f"{name}: the platform's equations are singular at t = {t + step:.6g} s")
+            hist_q[k + 1], hist_v[k + 1], hist_s[k + 1] = state.q, state.v, sig
+            previous, forces = forces, hist_l[k + 1][driver_rows]
             if progress is not None and k % 2000 == 0 and k:
                 elapsed = time.perf_counter() - started
                 if elapsed / (k / n_steps) > 2.0:
@@ -371,18 +403,43 @@ class DrivenStewart:
                 ws[i, 1] = forces[i]
             record(n_steps, min(n_steps // per_tick, n_ticks - 1))
         integration = time.perf_counter() - start_wall
-        result = self.mechanics._decorate(sim.result(name))
-        keep = np.arange(0, result.time.size, every)
-        mech = self.mechanics._records(result, keep)
         stats = sim.stats
-        notes = (f"largest constraint residual of an accepted HHT step {stats['max_constraint_residual']:.2g}",
+        keep = np.arange(0, n_steps + 1, every)
+        times = keep * step
+        from .results import build_result
+
+        result = build_result(model, name, "", times, hist_q[keep], hist_v[keep], hist_a[keep], hist_l[keep],
+                              np.zeros((keep.size, model.tables.jc.shape[0])), hist_s[keep], np.zeros((keep.size, 0)), stats)
+        mech = self.mechanics._records(self.mechanics._decorate(result), np.arange(keep.size))
+        notes = [f"largest constraint residual of an accepted HHT step {stats['max_constraint_residual']:.2g}",
                  f"drives coupled at every HHT step ({step:g} s): each drive's RK4 ({substeps} sub-steps) with the screw "
-                 "force extrapolated to mid-step, the strokes prescribed to the legs as quintics")
+                 "force extrapolated to mid-step, the strokes prescribed to the legs as quintics"]
+        notes += self._drive_notes(rec_x[: keep.size], n_x, n_i)
         described = (f"HHT-alpha (alpha {sim.alpha:g}, h {step:g} s) on the platform, coupled to six drive trains "
                      f"(RK4, stick/slip events located) under sampled cascades ({base:g} s)")
-        return Records(time=result.time[keep], x=np.hstack([mech, rec_x[: keep.size]]), w=rec_w[: keep.size],
+        return Records(time=result.time, x=np.hstack([mech, rec_x[: keep.size]]), w=rec_w[: keep.size],
                        modes=rec_m[: keep.size], internals=np.zeros((keep.size, 0)), reference=np.zeros((keep.size, 3)),
-                       steps=n_steps, events=events, method=described, integration_seconds=integration, notes=notes)
+                       steps=n_steps, events=events, method=described, integration_seconds=integration, notes=tuple(notes))
+
+    def _drive_notes(self, drives: np.ndarray, n_x: int, n_i: int) -> list[str]:
+        """The run's largest motor current against the drive's limit and its largest tracking error."""
+        currents = np.column_stack([drives[:, i * n_x: (i + 1) * n_x] @ self.plant.current_row for i in range(6)])
+        stroke_row = self._leg_rows[0]
+        measured = np.column_stack([drives[:, i * n_x: (i + 1) * n_x] @ stroke_row for i in range(6)])
+        reference = np.column_stack([drives[:, 6 * (n_x + n_i) + 3 * i] for i in range(6)])
+        notes = []
+        if np.any(self.plant.current_row):
+            leg = int(np.argmax(np.max(np.abs(currents), axis=0)))
+            peak = float(np.max(np.abs(currents[:, leg])))
+            limit = self.plant.actuator.max_current
+            text = f"largest motor current {peak:.4g} A (leg {leg + 1})"
+            if limit is not None:
+                text += f", drive limit {limit:g} A" + (": EXCEEDED" if peak > limit * (1 + 1e-9) else "")
+            notes.append(text)
+        error = np.abs(reference - measured)
+        leg = int(np.argmax(np.max(error, axis=0)))
+        notes.append(f"largest tracking error (stroke set-point minus stroke) {float(np.max(error[:, leg])):.3g} m (leg {leg + 1})")
+        return notes
 
 
 __all__ = ["DrivenStewart", "StrokePieces"]

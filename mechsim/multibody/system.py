@@ -159,9 +159,9 @@ class _Signal:
         out = np.zeros((times.size, 3))
         if self.component < 0:
             value, rate, acc = self.source.sample(times)
-            out[:, 0] = np.broadcast_to(value, times.shape)
-            out[:, 1] = np.broadcast_to(rate, times.shape)
-            out[:, 2] = np.broadcast_to(acc, times.shape)
+            out[:, 0] = value  # numpy broadcasts a scalar (a constant motion) over the times
+            out[:, 1] = rate
+            out[:, 2] = acc
         else:
             out[:, 0] = [float(np.asarray(self.source(float(t)), dtype=float).reshape(-1)[self.component]) for t in times]
         return out

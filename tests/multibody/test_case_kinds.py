@@ -1,0 +1,306 @@
+"""The 3-D model kinds through case files, the API, the CLI and the report: the issue's key names,
+bad input with its file line and key path (exit 2), and the numbers against closed forms and
+independent formulations (the library's own checks are in the other files of this folder)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import mechsim
+from tests.conftest import CASES
+from tests.multibody.conftest import double_pendulum_ode
+
+# the issue's double pendulum, word for word (the commented keys as the issue writes them)
+PENDULUM = """\
+model:
+  type: multibody
+  gravity: [0, -10, 0]
+  bodies:                              # position/orientation: centre of mass at t = 0, fixed-axis XYZ angles
+    - {name: link1, mass: 1 kg, inertia: [1, 1, 1], position: [0.5, 0, 0]}
+    - {name: link2, mass: 1 kg, inertia: [1, 1, 1], position: [1.5, 0, 0]}
+  joints:                              # point and axis in global coordinates at t = 0
+    - {name: shoulder, type: revolute, between: [ground, link1], at: [0, 0, 0], axis: [0, 0, 1]}
+    - {name: elbow, type: revolute, between: [link1, link2], at: [1, 0, 0], axis: [0, 0, 1]}
+  # forces: [{name, type: spring_damper, between: [a, b], points: [[..], [..]], stiffness, damping, length}]
+  # drivers: [{joint: elbow, position: {type: sine, ...}}]
+analyses:
+  simulate: {duration: 1 s, solver: {method: hht, alpha: 0, step: 0.2 ms}}
+"""
+
+# the issue's Stewart shorthand with the seed's values
+STEWART = """\
+model:
+  type: stewart
+  gravity: [0, -9.81, 0]
+  up: y
+  base:     {radius: 0.27 m, angles: [-10 deg, 10 deg, 110 deg, 130 deg, 230 deg, 250 deg]}
+  platform: {radius: 0.15 m, angles: [-49.5 deg, 49.5 deg, 70.5 deg, 169.5 deg, 190.5 deg, 289.5 deg], mass: 1.79 kg, inertia: [0.01006875, 0.0201375, 0.01006875], height: 0.3565 m}
+  legs:
+    lower: {mass: 0.3 kg, radius: 15 mm, length: 0.25 m}
+    upper: {mass: 0.2 kg, radius: 10 mm, length: 0.25 m}
+analyses:
+  simulate: {duration: 0.2 s, output_step: 10 ms}
+"""
+
+
+def _expect(cli, write_case, text, line, key, fragment):
+    path = write_case(text)
+    result = cli("validate", path)
+    assert result.exit_code == 2, result.output
+    expected = f"{path}:{line}: {key}: "
+    lines = [l for l in result.stderr.splitlines() if l.startswith(expected)]
+    assert lines, f"no line starting {expected!r} in:\n{result.stderr}"
+    assert fragment in lines[0], lines[0]
+    assert "Traceback" not in result.output + result.stderr
+
+
+# ---------------------------------------------------------------------------------- schema
+def test_the_issues_examples_are_valid_cases():
+    case = mechsim.case_from_text(PENDULUM)
+    assert [b.name for b in case.model.bodies] == ["link1", "link2"]
+    assert case.model.joints[1].between == ("link1", "link2") and case.analyses.simulate.solver.alpha == 0.0
+    assert case.analyses.simulate.solver.step == pytest.approx(2e-4)
+    stewart = mechsim.case_from_text(STEWART)
+    assert stewart.model.base.angles[0] == pytest.approx(math.radians(-10))
+    assert stewart.model.legs.lower.radius == pytest.approx(0.015)
+
+
+@pytest.mark.parametrize("old, new, line, key, fragment", [
+    ("between: [link1, link2]", "between: [link1, link3]", 9, "model.joints[1].between[1]", "unknown body 'link3'"),
+    ("axis: [0, 0, 1]}\n    - {name: elbow", "axis: [0, 0, 0]}\n    - {name: elbow", 8, "model.joints[0].axis",
+     "must not be the zero vector"),
+    ("type: revolute, between: [link1", "type: universal, between: [link1", 9, "model.joints[1]", "needs axes"),
+    ("inertia: [1, 1, 1], position: [1.5", "inertia: [1, 1, 3], position: [1.5", 6, "model.bodies[1].inertia",
+     "triangle inequality"),
+    ("mass: 1 kg, inertia: [1, 1, 1], position: [0.5", "mass: 1 m, inertia: [1, 1, 1], position: [0.5", 5,
+     "model.bodies[0].mass", "dimension"),
+    ("  # drivers: [{joint: elbow, position: {type: sine, ...}}]",
+     "  drivers: [{joint: elbow, position: {type: sine, amplitude: 10 mm, frequency: 1 Hz}}]", 11,
+     "model.drivers[0].position.amplitude", "expected rad"),
+    ("  # drivers: [{joint: elbow, position: {type: sine, ...}}]",
+     "  drivers: [{joint: elbow, position: {type: sine, amplitude: 0.1, frequency: 1 Hz, phase: 90 deg}}]", 11,
+     "model.drivers[0].position", "must start at 0"),
+    ("  # drivers: [{joint: elbow, position: {type: sine, ...}}]",
+     "  drivers: [{joint: wrist, position: {type: sine, amplitude: 0.1, frequency: 1 Hz}}]", 11,
+     "model.drivers[0].joint", "unknown joint 'wrist'"),
+    ("  # forces: [{name, type: spring_damper, between: [a, b], points: [[..], [..]], stiffness, damping, length}]",
+     "  forces: [{name: s, type: spring_damper, between: [link1, ground], points: [[1, 0, 0], [1, 0, 0]], stiffness: 10 N/m}]",
+     10, "model.forces[0].points", "coincide"),
+    ("solver: {method: hht", "solver: {method: zoh", 13, "analyses.simulate.solver.method", "hht"),
+    ("simulate: {duration: 1 s,", "simulate: {reference: {type: step, value: 1}, duration: 1 s,", 13,
+     "analyses.simulate.reference", "model.drivers"),
+])
+def test_multibody_mistakes_name_their_key(cli, write_case, old, new, line, key, fragment):
+    assert old in PENDULUM
+    _expect(cli, write_case, PENDULUM.replace(old, new), line, key, fragment)
+
+
+@pytest.mark.parametrize("old, new, line, key, fragment", [
+    ("230 deg, 250 deg]}", "230 deg]}", 5, "model.base.angles", "six joint angles"),
+    ("height: 0.3565 m}", "height: 0.3565 m, position: [0, 0.3565, 0]}", 6, "model.platform", "one of them"),
+    ("length: 0.25 m}\n    upper", "length: 0.25 m, inertia: [1, 2, 1]}\n    upper", 8, "model.legs.lower",
+     "give exactly one of 'radius', 'inertia'"),
+    ("analyses:", "actuator: {type: force_source, input: motor_torque}\nanalyses:", 10, "actuator",
+     "through model.actuators"),
+    ("analyses:\n  simulate", "analyses:\n  modal: {}\n  simulate", 11, "analyses.modal", "legs.stiffness"),
+    ("analyses:", "  drive: [{type: sine, amplitude: 10 deg, frequency: 1 Hz}]\nanalyses:", 10, "model.drive",
+     "six leg strokes"),
+    ("analyses:", "  drive: {pose: {rx: {type: sine, amplitude: 1 cm, frequency: 1 Hz}}}\nanalyses:", 10,
+     "model.drive.pose.rx.amplitude", "expected rad"),
+    ("analyses:\n  simulate", "analyses:\n  kinematics: {lengths: [0.4, 0.4]}\n  simulate", 11,
+     "analyses.kinematics.lengths", "six leg lengths"),
+])
+def test_stewart_mistakes_name_their_key(cli, write_case, old, new, line, key, fragment):
+    assert old in STEWART
+    _expect(cli, write_case, STEWART.replace(old, new), line, key, fragment)
+
+
+DRIVEN = STEWART.replace("analyses:", """\
+  actuators: {rotor_inertia: 61.7e-6 kg*m^2, pitch: 5 mm, loss_torque: 0.04 N*m}
+actuator: {type: bldc, input: motor_torque, phase_resistance: 0.12 ohm, phase_inductance: 0.25 mH, phase_constant: 26 mV*s/rad, pole_pairs: 4, supply_voltage: 24 V, max_current: 12 A}
+control:
+  type: cascade
+  sample_time: 0.5 ms
+  position: {measured: stroke, gain: 12566, sample_time: 5 ms}
+  speed: {measured: motor_speed, kp: 0.24, ti: 0.02 s}
+  current: {kp: 1.0, ti: 2 ms}
+analyses:""")
+
+
+@pytest.mark.parametrize("old, new, line, key, fragment", [
+    ("input: motor_torque,", "input: leg_force,", 11, "actuator.input", "motor_torque"),
+    ("measured: stroke,", "measured: length,", 15, "control.position.measured", "is not a model output"),
+    ("measured: motor_speed,", "measured: stroke,", 16, "control.speed.measured", "is a position output"),
+    ("  sample_time: 0.5 ms\n", "", 12, "control.sample_time", "give control.sample_time"),
+])
+def test_leg_drive_mistakes_name_their_key(cli, write_case, old, new, line, key, fragment):
+    assert old in DRIVEN
+    _expect(cli, write_case, DRIVEN.replace(old, new), line, key, fragment)
+
+
+def test_a_redundant_joint_is_a_case_problem_naming_it(cli, write_case):
+    # a second revolute about the same axis between the same bodies: the Jacobian loses rank
+    text = PENDULUM.replace("  # forces", "    - {name: twin, type: revolute, between: [ground, link1], at: [0, 0, 0], axis: [0, 0, 1]}\n  # forces")
+    path = write_case(text)
+    result = cli("simulate", path)
+    assert result.exit_code == 2
+    assert f"{path}:7: model.joints:" in result.stderr and "redundant" in result.stderr and "twin" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+# ---------------------------------------------------------------------------------- numbers
+def test_double_pendulum_case_follows_lagranges_equations():
+    # HHT (alpha = 0, 0.2 ms) through the case against the pendulum's two-angle ODE written out by hand
+    run = mechsim.simulate(mechsim.case_from_text(PENDULUM)).runs["run"]
+    x, y, vx, vy = double_pendulum_ode(1.0, run.time)
+    np.testing.assert_allclose(run["link2:x"], x, atol=2e-6)
+    np.testing.assert_allclose(run["link2:y"], y, atol=2e-6)
+    np.testing.assert_allclose(run["link2:vy"], vy, atol=2e-5)
+    assert run.unit("elbow:Fy") == "N" and run.unit("shoulder:q") == "rad" and run.unit("link1:rz") == "rad"
+    for name in ("link1:x", "link1:vx", "link1:rz", "elbow:Fx", "elbow:Mz", "elbow:q"):
+        assert name in run.signals
+
+
+def test_the_reference_path_meets_hht_through_the_case():
+    text = PENDULUM.replace("solver: {method: hht, alpha: 0, step: 0.2 ms}",
+                            "output_step: 10 ms, solver: {method: variable, variable_method: DOP853, rtol: 1.0e-10, atol: 1.0e-12}")
+    reference = mechsim.simulate(mechsim.case_from_text(text)).runs["run"]
+    hht = mechsim.simulate(mechsim.case_from_text(PENDULUM.replace("step: 0.2 ms}", "step: 0.2 ms}, output_step: 10 ms"))).runs["run"]
+    assert reference.method.startswith("reference")
+    np.testing.assert_allclose(hht.time, reference.time, atol=1e-12)
+    # positions to 1e-6 of their range; the reactions, an acceleration-level quantity, to 5e-4 of their peak
+    # (HHT at 0.2 ms is second order in them: 1.8e-4 measured)
+    for name, tolerance in (("link2:x", 1e-6), ("link2:y", 1e-6), ("elbow:Fy", 5e-4), ("shoulder:Fx", 5e-4)):
+        scale = np.max(np.abs(reference[name]))
+        np.testing.assert_allclose(hht[name], reference[name], atol=tolerance * scale, err_msg=name)
+
+
+def test_hanging_pendulum_modes_are_those_of_the_linearised_lagrangian():
+    text = PENDULUM.replace("position: [0.5, 0, 0]", "position: [0, -0.5, 0]").replace(
+        "position: [1.5, 0, 0]", "position: [0, -1.5, 0]").replace("at: [1, 0, 0]", "at: [0, -1, 0]").replace(
+        "analyses:\n", "analyses:\n  modal: {}\n")
+    modes = mechsim.modal_analysis(mechsim.case_from_text(text))
+    # absolute angles, m = l = 1, c = 1/2, J = 1, g = 10: M = [[m c^2 + J + m l^2, m l c], [m l c, m c^2 + J]],
+    # K = g [[m c + m l, 0], [0, m c]]
+    mass = np.array([[2.25, 0.5], [0.5, 1.25]])
+    stiffness = 10.0 * np.diag([1.5, 0.5])
+    expected = np.sqrt(scipy.linalg.eigvalsh(stiffness, mass)) / (2 * np.pi)
+    np.testing.assert_allclose(modes.frequencies_hz, expected, rtol=1e-6)
+    assert modes.rigid_body_modes == 0
+
+
+def test_the_upright_equilibrium_is_refused_for_modes(write_case, cli):
+    path = write_case(PENDULUM.replace("analyses:\n", "analyses:\n  modal: {}\n"))
+    result = cli("modal", path)
+    assert result.exit_code == 3 and "unstable" in result.stderr
+
+
+def test_a_torque_input_spins_a_free_rotor_as_newton_says():
+    # a rotor on a revolute joint without gravity, a torque step T = 2 N*m: theta = T t^2 / (2 J)
+    text = """\
+model:
+  type: multibody
+  gravity: [0, 0, 0]
+  bodies: [{name: rotor, mass: 3 kg, inertia: [0.5, 0.5, 0.25]}]
+  joints: [{name: bearing, type: revolute, between: [ground, rotor], at: [0, 0, 0], axis: [0, 0, 1]}]
+  forces: [{name: motor, type: joint_force, joint: bearing, input: true}]
+analyses:
+  simulate:
+    duration: 1 s
+    output_step: 10 ms
+    solver: {step: 1 ms}
+    disturbances: [{input: motor, signal: {type: step, value: 2 N*m, time: 0.2 s}}]
+"""
+    run = mechsim.simulate(mechsim.case_from_text(text)).runs["run"]
+    tau = np.clip(run.time - 0.2, 0.0, None)
+    np.testing.assert_allclose(run["bearing:q"], 2.0 * tau**2 / (2 * 0.25), atol=2e-3 * 2.0 * 0.8**2 / 0.5)
+    np.testing.assert_allclose(run["motor:input"], np.where(run.time >= 0.2, 2.0, 0.0))
+    # the bearing holds the rotor in place: no reaction force without gravity, the torque about z is the motor's alone
+    np.testing.assert_allclose(run["bearing:Fx"], 0.0, atol=1e-9)
+
+
+def test_stewart_upper_reactions_carry_the_platform_weight():
+    # legs held at their initial lengths (no drive): the upper joints are the platform's only joints
+    run = mechsim.simulate(mechsim.case_from_text(STEWART)).runs["run"]
+    weight = 1.79 * 9.81
+    total = sum(run[f"upper{i}:Fy"] for i in range(1, 7))
+    np.testing.assert_allclose(total, weight, rtol=1e-9)
+    for i in range(1, 7):  # the seed: 2.9 N each, the platform being symmetric
+        np.testing.assert_allclose(run[f"upper{i}:Fy"], weight / 6, rtol=1e-6)
+        for name, unit in ((f"leg{i}:length", "m"), (f"leg{i}:force", "N"), (f"lower{i}:Fx", "N"), (f"upper{i}:Fz", "N")):
+            assert run.unit(name) == unit
+    np.testing.assert_allclose(run["platform:y"], 0.3565, atol=1e-12)
+
+
+def test_stewart_modes_with_massless_compliant_legs_are_those_of_the_leg_stiffness():
+    # legs of 1 mg on universal base joints, leg springs k: the platform's modes solve
+    # J^T K J phi = omega^2 M_p phi (J the leg Jacobian); gravity off (no geometric stiffness)
+    text = STEWART.replace("gravity: [0, -9.81, 0]", "gravity: [0, 0, 0]").replace("mass: 0.3 kg", "mass: 1 mg").replace(
+        "mass: 0.2 kg", "mass: 1 mg").replace("legs:\n", "base_joint: universal\n  legs:\n    stiffness: 2.0e6 N/m\n").replace(
+        "analyses:\n", "analyses:\n  modal: {}\n")
+    case = mechsim.case_from_text(text)
+    modes = mechsim.modal_analysis(case)
+    platform = mechsim.build_system(case).platform
+    from mechsim.multibody.kinematics import inverse_kinematics
+
+    jac = inverse_kinematics(platform.geometry, platform.position, platform.orientation).jacobian
+    mass = scipy.linalg.block_diag(1.79 * np.eye(3), np.diag([0.01006875, 0.0201375, 0.01006875]))
+    expected = np.sqrt(scipy.linalg.eigvalsh(jac.T @ (2.0e6 * np.eye(6)) @ jac, mass)) / (2 * np.pi)
+    platform_modes = [m.frequency_hz for m in modes.modes if not m.rigid_body][:6]
+    np.testing.assert_allclose(platform_modes, np.sort(expected), rtol=1e-5)
+
+
+# ---------------------------------------------------------------------------------- kinematics
+def test_kinematics_json_is_the_issues_document(cli):
+    result = cli("kinematics", CASES / "stewart_platform.yaml", "--pose", "0.01,0.37,-0.02,0.03,0.05,-0.04", "--json")
+    assert result.exit_code == 0, result.stderr
+    document = json.loads(result.stdout)
+    assert set(document) == {"case", "inverse", "forward"}
+    assert set(document["inverse"]) == {"lengths", "jacobian_condition"}
+    assert set(document["forward"]) == {"position", "orientation", "iterations", "residual", "converged"}
+    # inverse then forward from the case's initial pose: the round trip returns the pose
+    np.testing.assert_allclose(document["forward"]["position"], [0.01, 0.37, -0.02], atol=1e-10)
+    np.testing.assert_allclose(document["forward"]["orientation"], [0.03, 0.05, -0.04], atol=1e-10)
+    assert document["forward"]["converged"] and document["forward"]["residual"] <= 1e-12
+
+
+def test_kinematics_forward_from_lengths_lands_on_dietmaiers_pose(cli):
+    data = json.loads((CASES.parent / "tests" / "data" / "stewart" / "dietmaier_40real_fkSGP.json").read_text())
+    lengths = ",".join(repr(x) for x in data["leg_lengths"])
+    result = cli("kinematics", CASES / "stewart_dietmaier.yaml", "--lengths", lengths, "--json")
+    assert result.exit_code == 0, result.stderr
+    forward = json.loads(result.stdout)["forward"]
+    np.testing.assert_allclose(forward["position"], data["ground_truth_one_of_40"]["t"], atol=1e-9)
+
+
+def test_kinematics_bad_input_is_exit_2(cli, write_case):
+    assert cli("kinematics", CASES / "stewart_platform.yaml", "--pose", "0,0.37,0").exit_code == 2
+    assert cli("kinematics", CASES / "stewart_platform.yaml", "--lengths", "a,b,c,d,e,f").exit_code == 2
+    result = cli("kinematics", write_case(PENDULUM), "--pose", "0,0,0,0,0,0")
+    assert result.exit_code == 2 and "Stewart" in result.stderr
+
+
+@pytest.mark.slow
+def test_kinematics_all_finds_dietmaiers_forty_poses(cli):
+    result = cli("kinematics", CASES / "stewart_dietmaier.yaml", "--all", "--json")
+    assert result.exit_code == 0, result.stderr
+    solutions = json.loads(result.stdout)["solutions"]
+    assert len(solutions) == 40 and max(s["residual"] for s in solutions) <= 1e-10
+
+
+# ---------------------------------------------------------------------------------- end to end
+def test_run_writes_the_multibody_report(tmp_path, bundled_result):
+    result = bundled_result("stewart_platform")
+    document = mechsim.write_outputs(result, tmp_path / "out")
+    html = (tmp_path / "out" / "report.html").read_text()
+    for caption in ("the platform, its legs and the base at four instants", "leg lengths (base joint point",
+                    "reactions of the upper spherical joints"):
+        assert caption in html
+    assert "time histories" not in html  # the generic panels are replaced by the multibody ones
+    final = document["analyses"]["simulate"]["table2"]["final"]
+    assert "upper1:Fy" in final and "leg6:force" in final
