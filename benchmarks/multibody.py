@@ -17,6 +17,12 @@ and all forward-kinematics solutions of Dietmaier's platform.
    of the same kernel as plain Python (skip with ``--skip-python``).
 4. ``all_forward_solutions`` on Dietmaier's platform: time and number of real solutions (target
    <= 30 s, 40 solutions).
+5. The whole commands, each in a fresh process (interpreter start, imports, case loading, model
+   assembly, loading the compiled kernels, integration, naming the signals, printing), beside the
+   in-process ``mechsim.simulate`` of the same case and its integration alone:
+   ``mechsim simulate cases/stewart_platform.yaml`` (the seed's Table 2, 12.5 s at 1 ms),
+   ``mechsim simulate cases/stewart_bldc.yaml`` (six drives coupled at every 0.5 ms step) and
+   ``mechsim kinematics cases/stewart_dietmaier.yaml --all`` (target <= 30 s).
 """
 
 from __future__ import annotations
@@ -139,6 +145,39 @@ def main() -> None:
     print(f"all forward solutions, Dietmaier's platform: {len(sols.solutions)} real of {sols.complex_solutions} "
           f"complex, largest leg residual {max(s.residual for s in sols.solutions):.1e} m, wall {wall_k:.2f} s "
           f"cpu {cpu_k:.2f} s (target <= 30 s, 40 solutions)")
+    commands(args.repeat)
+
+
+def command(*args: str) -> tuple[float, float]:
+    """(wall, cpu) seconds of a mechsim command in a fresh process (cpu: the child's user + system)."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "mechsim", *args], check=True, capture_output=True, cwd=ROOT)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def commands(repeat: int) -> None:
+    import mechsim
+
+    for case_file in ("cases/stewart_platform.yaml", "cases/stewart_bldc.yaml"):
+        case = mechsim.load_case(ROOT / case_file)
+        mechsim.simulate(case)  # load the compiled kernels once
+        wall_i, cpu_i, runs = timed(lambda: mechsim.simulate(case), repeat)
+        run = next(iter(runs.runs.values()))
+        best = min((command("simulate", case_file) for _ in range(repeat)), key=lambda pair: pair[0])
+        print(f"mechsim simulate {case_file} ({run.simulated_time_s:g} s simulated, {run.steps} steps):")
+        print(f"  whole command       wall {best[0]:6.3f} s  cpu {best[1]:6.3f} s")
+        print(f"  in process          wall {wall_i:6.3f} s  cpu {cpu_i:6.3f} s  (of it integrating {run.integration_time_s:.3f} s, "
+              f"naming signals {run.postprocessing_time_s:.3f} s); real-time factor {run.simulated_time_s / wall_i:.1f}")
+        print(f"  the command's overhead over the in-process run: {best[0] - wall_i:.2f} s wall "
+              f"(interpreter, imports, case loading, assembly, compiled-code loading)")
+    best = min((command("kinematics", "cases/stewart_dietmaier.yaml", "--all", "--json") for _ in range(repeat)),
+               key=lambda pair: pair[0])
+    print(f"mechsim kinematics cases/stewart_dietmaier.yaml --all: wall {best[0]:.2f} s cpu {best[1]:.2f} s (target <= 30 s)")
 
 
 if __name__ == "__main__":

@@ -396,7 +396,7 @@ class LinearizationSpec:
         default="equilibrium")
     independent: tuple[str, ...] | None = spec(
         "Independent coordinates <body>:x|y|z|phix|phiy|phiz (as many as the degrees of freedom).", default=None,
-        default_doc="chosen by QR with column pivoting of the constraint Jacobian")
+        default_doc="chosen by QR with column pivoting of the constraint Jacobian; a Stewart platform: its pose")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -160,8 +160,10 @@ def build_stewart(spec: StewartModelSpec, *, signal=None, actuator=None, control
         return _assembled(build_leg_drives(spec, platform, strokes, actuator, control), "model")
     if strokes is None and spec.legs.stiffness is None:
         strokes = tuple(Constant(0.0) for _ in range(6))  # rigid legs held at their initial lengths
+    # the platform's pose is the natural set of independent coordinates (the legs follow it)
+    independent = spec.linearization.independent or tuple(f"platform:{a}" for a in ("x", "y", "z", "phix", "phiy", "phiz"))
     return _assembled(MultibodyDAE(platform.system(strokes), platform=platform, linearize_about=spec.linearization.about,
-                                   independent=spec.linearization.independent), "model")
+                                   independent=independent), "model")
 
 
 def build_leg_drives(spec: StewartModelSpec, platform, strokes, actuator, control):

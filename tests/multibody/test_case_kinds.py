@@ -285,7 +285,6 @@ def test_kinematics_bad_input_is_exit_2(cli, write_case):
     assert result.exit_code == 2 and "Stewart" in result.stderr
 
 
-@pytest.mark.slow
 def test_kinematics_all_finds_dietmaiers_forty_poses(cli):
     result = cli("kinematics", CASES / "stewart_dietmaier.yaml", "--all", "--json")
     assert result.exit_code == 0, result.stderr
@@ -304,3 +303,28 @@ def test_run_writes_the_multibody_report(tmp_path, bundled_result):
     assert "time histories" not in html  # the generic panels are replaced by the multibody ones
     final = document["analyses"]["simulate"]["table2"]["final"]
     assert "upper1:Fy" in final and "leg6:force" in final
+
+
+def test_a_leg_force_step_settles_at_the_leg_springs_deflection(bundled_result):
+    # statics of compliant legs: a force F on leg 1 is taken by its own spring alone (six legs, six
+    # platform coordinates: J^T (K J d - F e1) = 0 gives J d = F/k e1), against the equilibrium under gravity
+    from mechsim.multibody.kinematics import inverse_kinematics
+    from mechsim.multibody.rotation import matrix_from_parameters
+
+    result = bundled_result("stewart_compliant_legs")
+    run = result.simulate.runs["leg1_step"]
+    q = result.system.linearisation.q
+    settled = inverse_kinematics(result.system.platform.geometry, q[:3], matrix_from_parameters(q[3:7])).lengths
+    extension = np.array([run[f"leg{i}:length"][-1] for i in range(1, 7)]) - settled
+    expected = np.array([10.0 / 2.0e6, 0, 0, 0, 0, 0])
+    # the gravity-loaded joints add a geometric stiffness ~1e-4 of k (measured 8e-5)
+    np.testing.assert_allclose(extension, expected, atol=1e-3 * expected[0])
+    modes = result.modal
+    assert len(modes.modes) == 6 and modes.rigid_body_modes == 0
+    assert all(m.dominant(modes.dof_names)[0].startswith("platform:") for m in modes.modes)
+
+
+def test_modal_reduction_of_the_compliant_platform_keeps_its_static_gain():
+    case = mechsim.load_case(CASES / "stewart_compliant_legs.yaml")
+    reduced = mechsim.reduce(case, method="modal", order=3, responses=False)
+    assert reduced.order == 6 and abs(reduced.dc_gain_error) < 1e-10 and reduced.hinf_error > 0
