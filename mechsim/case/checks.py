@@ -233,6 +233,12 @@ def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None
             names.add(run.name)
         if run.duration is None and (run.reference is None or run.reference.type not in ("table", "trapezoid", "jerk_limited")):
             ctx.error(prefix, "give a duration (only a table or a point-to-point reference has a natural end)")
+        if spec.model.type not in ("multibody", "stewart"):
+            if run.solver.method == "hht":
+                ctx.error(f"{prefix}.solver.method", "hht integrates multibody models; this one takes auto, zoh, rk4 or variable")
+            for key in ("alpha", "step"):
+                if f"{prefix}.solver.{key}" in ctx.lines:
+                    ctx.error(f"{prefix}.solver.{key}", f"{key} is a setting of the HHT integrator of multibody models")
         if run.motor_model is not None and (spec.actuator is None or spec.actuator.type != "bldc"):
             ctx.error(f"{prefix}.motor_model", "motor_model selects the BLDC model; this case has no bldc actuator")
         signals = [(f"{prefix}.reference", run.reference)] + [

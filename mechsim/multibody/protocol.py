@@ -102,10 +102,21 @@ class MultibodyDAE:
         return tuple(SignalInfo(name, _input_unit(self.model, name), "external force along a joint coordinate")
                      for name in self.model.input_names)
 
-    @property
+    @functools.cached_property
     def outputs(self) -> tuple[SignalInfo, ...]:
-        linear = self.linear
-        return tuple(SignalInfo(n, u, "output of the linear model") for n, u in zip(linear.output_names, linear.output_units))
+        """Those of the linear model (:func:`mechsim.multibody.linearize.linearize` names them so)."""
+        from .elements import Cylindrical, Prismatic, Revolute
+
+        out = []
+        for body in self.model.body_names:
+            out += [SignalInfo(f"{body}:{a}", "m", "centre of mass, global") for a in "xyz"]
+            out += [SignalInfo(f"{body}:r{a}", "rad", "fixed-axis X-Y-Z angle") for a in "xyz"]
+            out += [SignalInfo(f"{body}:v{a}", "m/s", "velocity of the centre of mass, global") for a in "xyz"]
+            out += [SignalInfo(f"{body}:w{a}", "rad/s", "angular velocity, global") for a in "xyz"]
+        for joint in self.system.joints:
+            if isinstance(joint, (Revolute, Prismatic, Cylindrical)):
+                out.append(SignalInfo(f"{joint.name}:q", "rad" if isinstance(joint, Revolute) else "m", "joint coordinate"))
+        return tuple(out)
 
     def rest_state(self) -> np.ndarray:
         """The assembled initial state ``[q, v]``."""

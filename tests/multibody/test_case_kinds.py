@@ -328,3 +328,52 @@ def test_modal_reduction_of_the_compliant_platform_keeps_its_static_gain():
     case = mechsim.load_case(CASES / "stewart_compliant_legs.yaml")
     reduced = mechsim.reduce(case, method="modal", order=3, responses=False)
     assert reduced.order == 6 and abs(reduced.dc_gain_error) < 1e-10 and reduced.hinf_error > 0
+
+
+def test_hht_settings_on_a_lumped_case_are_refused(cli, write_case):
+    text = """\
+model:
+  type: lumped
+  bodies: [{name: m, mass: 1 kg}]
+  couplings: [{between: [ground, m], stiffness: 100}]
+  inputs: [{name: F, force_on: m}]
+analyses:
+  simulate: {duration: 1 s, solver: {method: hht, step: 1 ms}}
+"""
+    path = write_case(text)
+    result = cli("validate", path)
+    assert result.exit_code == 2
+    assert f"{path}:7: analyses.simulate.solver.method: hht integrates multibody models" in result.stderr
+    assert f"{path}:7: analyses.simulate.solver.step: step is a setting of the HHT integrator" in result.stderr
+
+
+def test_the_systems_follow_the_system_protocol(bundled_result):
+    from mechsim.models.system import System
+
+    for stem in ("double_pendulum", "stewart_bldc"):
+        system = bundled_result(stem).system
+        assert isinstance(system, System), stem
+        assert hasattr(system, "integrate")
+
+
+def test_the_outputs_are_the_linear_models(bundled_result):
+    system = bundled_result("stewart_compliant_legs").system
+    linear = system.linearize()
+    assert tuple(s.name for s in system.outputs) == linear.output_names
+    assert tuple(s.unit for s in system.outputs) == linear.output_units
+    x = system.rest_state()
+    y = system.output(0.0, x, np.zeros(len(system.inputs)))
+    assert y[[s.name for s in system.outputs].index("platform:y")] == pytest.approx(0.3565, abs=1e-12)
+
+
+def test_the_index_one_right_hand_side_gives_lagranges_accelerations():
+    system = mechsim.build_system(mechsim.case_from_text(PENDULUM))
+    x = system.rest_state()
+    derivative = system.rhs(0.0, x, None)
+    n = system.model.n
+    np.testing.assert_array_equal(derivative[:n], x[n:])
+    # at rest, horizontal: M theta'' = -g (m c + m l, m c) with the absolute angles' mass matrix
+    theta = np.linalg.solve([[2.25, 0.5], [0.5, 1.25]], [-15.0, -5.0])
+    link2 = system.model.body_names.index("link2")
+    np.testing.assert_allclose(derivative[n + 7 * link2: n + 7 * link2 + 3], [0.0, theta[0] + 0.5 * theta[1], 0.0],
+                               atol=1e-12)
