@@ -20,7 +20,6 @@ _SIGNAL_KEYS = {"value": 0, "initial": 0, "final": 0, "distance": 0, "start": 0,
                 "slope": 1, "max_velocity": 1, "max_acceleration": 2}
 _DIMENSIONS = {"translation": ("length", "velocity", "acceleration"),
                "rotation": ("angle", "angular_velocity", "angular_acceleration")}
-LEG_DRIVE_OUTPUTS = ("stroke", "stroke_rate", "motor_speed")
 
 
 def _norm(vector) -> float:
@@ -376,4 +375,4 @@ def check_stewart_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> N
     _check_linear_analyses(spec, ctx, inputs, why_not)
 
 
-__all__ = ["check_multibody_case", "check_stewart_case", "inertia_problem", "leg_drive_model", "LEG_DRIVE_OUTPUTS"]
+__all__ = ["check_multibody_case", "check_stewart_case", "inertia_problem", "leg_drive_model"]

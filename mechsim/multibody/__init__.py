@@ -2,8 +2,14 @@ r"""3-D rigid multibody dynamics: bodies, joints, drivers, force elements, HHT-a
 linearisation, and the 6-6 Stewart platform with its kinematics.
 
 The package takes plain physical parameters (frozen dataclasses, SI units), does no file I/O and
-knows nothing of case files; the case schema, the pipeline and the drive coupling are built on
-the API below.
+knows nothing of case files; the case schema (``model: {type: multibody}`` and ``{type: stewart}``,
+:mod:`mechsim.case.multibody`, built by :mod:`mechsim.models.multibody`) and the pipeline are
+built on the API below. Two Systems (:mod:`mechsim.models.system`) make its models analysable
+like any other: :class:`~.protocol.MultibodyDAE` (the DAE with named states, inputs and outputs,
+``integrate`` by HHT or the reference path, ``linearize`` into a SecondOrderModel, named
+signals) and :class:`~.drives.DrivenStewart` (the platform with a drive train and cascade
+controller in every leg, coupled at every HHT step; see that module for the coupling and its
+error).
 
 Building a system
 -----------------

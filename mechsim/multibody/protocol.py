@@ -359,7 +359,10 @@ def _refuse(controller, reference, x0, name: str) -> None:
 
 
 def _is_zero_constant(signal) -> bool:
-    return getattr(signal, "value", None) == 0.0 and type(signal).__name__ == "Constant"
+    """The zero constant that simulate() passes when a run has no reference."""
+    from ..models.trajectory import Constant
+
+    return isinstance(signal, Constant) and signal.value == 0.0
 
 
 def _record_every(output_step: float | None, step: float) -> int:
