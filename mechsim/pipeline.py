@@ -47,12 +47,15 @@ class CaseResult:
         each one.
     wall_times : dict of str to float
         Wall-clock seconds of each analysis.
+    failed : dict of str to str
+        Analyses that failed (``run_case(..., keep_going=True)``), with the message.
     """
 
     case: Case
     system: System
     results: dict[str, AnalysisResult]
     wall_times: dict[str, float] = field(default_factory=dict)
+    failed: dict[str, str] = field(default_factory=dict)
 
     @property
     def modal(self) -> ModalResult | None:
@@ -84,7 +87,8 @@ class CaseResult:
 
 
 def build_system(case: Case) -> System:
-    """The System of a case (reading a state-space model's matrices through mechsim.io)."""
+    """The System of a case (reading the matrices of a state-space or second-order model file
+    through mechsim.io)."""
     from .models import build_system as build_from_spec
 
     if case.model.type == "state_space":
@@ -94,6 +98,17 @@ def build_system(case: Case) -> System:
         spec = case.model
         try:
             matrices = read_state_space(case.resolve(spec.file), spec.a, spec.b, spec.c, spec.d, spec.e)
+        except DataError as error:
+            raise CaseError([case.problem("model.file", str(error))]) from None
+        return build_from_spec(spec, matrices=matrices)
+    if case.model.type == "second_order":
+        from .errors import CaseError, DataError
+        from .io.models import read_second_order
+
+        spec = case.model
+        try:
+            matrices = read_second_order(case.resolve(spec.file), spec.mass, spec.damping, spec.stiffness, spec.input,
+                                         spec.output, spec.output_velocity, spec.rayleigh)
         except DataError as error:
             raise CaseError([case.problem("model.file", str(error))]) from None
         return build_from_spec(spec, matrices=matrices)
@@ -205,10 +220,17 @@ def _simulate(case: Case, system: System, spec, earlier: dict, progress=None) ->
 
 
 def _reduce(case: Case, system: System, specs, earlier: dict) -> ReductionSet:
+    from .errors import CaseError
     from .reduction import reduce_system
-    from .reduction.base import ReductionSet
+    from .reduction.base import ReductionOrderError, ReductionSet
 
-    return ReductionSet(tuple(reduce_system(system, case.model, spec) for spec in specs))
+    results = []
+    for i, spec in enumerate(specs):
+        try:
+            results.append(reduce_system(system, case.model, spec))
+        except ReductionOrderError as error:  # an order the model cannot have is the case's mistake: its key
+            raise CaseError([case.problem(f"analyses.reduce[{i}].order", str(error))]) from None
+    return ReductionSet(tuple(results))
 
 
 def control_setup(case: Case, system: System):
@@ -237,7 +259,7 @@ def tune_options(spec):
 
     return TuneOptions(spec.method, spec.c_speed, spec.c_position, math.degrees(spec.phase_margin_speed),
                        math.degrees(spec.phase_margin_position), spec.gain_margin_db, spec.speed_overshoot,
-                       tuple(spec.integral_overshoot), spec.position_overshoot)
+                       tuple(spec.integral_overshoot), spec.position_overshoot, math.degrees(spec.min_phase_margin))
 
 
 def _tune(case: Case, system: System, spec, earlier: dict) -> TuneResult:
@@ -369,11 +391,17 @@ def run_analysis(name: str, case: Case, system: System, spec, earlier: dict | No
         raise AnalysisError(f"{name} analysis failed: {exc}") from exc
 
 
-def run_case(case: Case, *, only: tuple[str, ...] | None = None, progress: Callable[[str], None] | None = None) -> CaseResult:
-    """Run every analysis the case declares (or only those named in ``only``)."""
+def run_case(case: Case, *, only: tuple[str, ...] | None = None, progress: Callable[[str], None] | None = None,
+             keep_going: bool = False) -> CaseResult:
+    """Run every analysis the case declares (or only those named in ``only``).
+
+    With ``keep_going`` an analysis that fails (:class:`AnalysisError`) is recorded in
+    ``CaseResult.failed`` and the others still run, so the results that exist are reported;
+    bad input still stops everything."""
     system = build_system(case)
     results: dict[str, AnalysisResult] = {}
     wall: dict[str, float] = {}
+    failed: dict[str, str] = {}
     for name in ANALYSES:
         spec = analysis_spec(case, name)
         if spec is None or (only is not None and name not in only):
@@ -381,9 +409,14 @@ def run_case(case: Case, *, only: tuple[str, ...] | None = None, progress: Calla
         if progress:
             progress(name)
         start = time.perf_counter()
-        results[name] = run_analysis(name, case, system, spec, results)
+        try:
+            results[name] = run_analysis(name, case, system, spec, results)
+        except AnalysisError as error:
+            if not keep_going:
+                raise
+            failed[name] = str(error)
         wall[name] = time.perf_counter() - start
-    return CaseResult(case=case, system=system, results=results, wall_times=wall)
+    return CaseResult(case=case, system=system, results=results, wall_times=wall, failed=failed)
 
 
 def summary(case_result: CaseResult) -> dict:
@@ -402,11 +435,19 @@ def summary(case_result: CaseResult) -> dict:
     }
     for name, result in case_result.results.items():
         document["analyses"][name] = result.to_dict()
+    failures = []
     comparison = case_result.compare
     if comparison is not None:
-        document["status"] = "passed" if comparison.passed else "failed"
         document["comparison"] = {name: s.to_dict() for name, s in comparison.signals.items()}
-        document["failures"] = [c.message for c in comparison.failures()]
+        failures += [c.message for c in comparison.failures()]
+    tuning = case_result.tune
+    if tuning is not None:
+        failures += [f"tuning requirement not met: {f}" for f in tuning.unmet]
+    document["failures"] = failures
+    document["status"] = "failed" if failures else "passed"
+    if case_result.failed:
+        document["failed_analyses"] = dict(case_result.failed)
+        document["status"] = "error"
     return document
 
 

@@ -156,6 +156,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         figures=figures,
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
+        failed=case_result.failed,
     )
 
 

@@ -91,7 +91,10 @@ def test_continuous_loop_margins_match_python_control():
             at = complex(sys_(1j * ours.phase_crossover_rad_s))
             assert abs(abs(math.degrees(np.angle(at))) - 180.0) < 1e-4
             assert -20 * math.log10(abs(at)) == pytest.approx(ours.gain_margin_db, abs=1e-6)
-            assert ours.gain_margin_db == pytest.approx(20 * math.log10(gm), abs=0.3)
+            # python-control's polynomial margin moves with its backend: 25.86 dB when slycot (test extra,
+            # for the reduction references) does the state-space -> polynomial conversion, 26.17 dB (= ours) without;
+            # its own frequency response (above) confirms ours to 1e-6 dB
+            assert ours.gain_margin_db == pytest.approx(20 * math.log10(gm), abs=0.5)
 
 
 def test_sampled_speed_loop_equals_hand_built_transfer_function():
@@ -178,13 +181,16 @@ def test_time_approach_records_iterations_and_hits_its_targets():
 
 
 def test_infeasible_request_says_what_failed():
+    """Conflicting requirements (a bandwidth at the resonance with 70 deg): the best compromise
+    comes back with every requirement it misses and the gains reached (issue 17: not an error)."""
     case = load_case(AXIS)
     system = build_system(case)
     plant, controller = control_setup(case, system)
     modal = modal_analysis(system.linear, rigid_body_modes=system.rigid_body_modes, damped=False)
-    with pytest.raises(AnalysisError, match=r"tuning infeasible: .*(margin|crossover)") as info:
-        tune(plant, controller, modal, TuneOptions(c_speed=1.05, phase_margin_speed_deg=70.0))
-    assert "reached kp" in str(info.value)
+    result = tune(plant, controller, modal, TuneOptions(c_speed=1.05, phase_margin_speed_deg=70.0))
+    assert not result.feasible
+    assert any(("margin" in f or "crossover" in f) for f in result.unmet)
+    assert any(n.startswith("requirements not met by the best compromise found (kp = ") for n in result.notes)
 
 
 def test_cli_tune_json_and_write_back(cli, tmp_path):
@@ -209,13 +215,14 @@ def test_cli_frequency_json(cli):
     assert set(loops) == {"speed"} and loops["speed"]["stable"] is True
 
 
-def test_infeasible_tuning_exit_code_3(cli, write_case):
+def test_infeasible_tuning_prints_the_compromise_and_exits_1(cli, write_case):
     text = AXIS.read_text().replace("tune: {method: frequency, c_speed: 4,", "tune: {method: frequency, c_speed: 1.05,")
     text = text.replace("phase_margin_speed: 45 deg", "phase_margin_speed: 70 deg")
     path = write_case(text, "axis.yaml")
     result = cli("tune", path)
-    assert result.exit_code == 3
-    assert "tuning infeasible" in result.stderr and "Traceback" not in result.stderr
+    assert result.exit_code == 1  # like a failed check: the compromise is printed, the requirements it misses fail
+    assert "tuning requirement not met" in result.stderr and "Traceback" not in result.stderr
+    assert "tuned" in result.stdout
 
 
 def test_speed_loop_with_a_speed_from_position_matches_python_control():
