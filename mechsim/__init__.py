@@ -34,6 +34,7 @@ _PUBLIC = {
     "tune": "mechsim.api",
     "compare": "mechsim.api",
     "identify": "mechsim.api",
+    "kinematics": "mechsim.api",
     "write_outputs": "mechsim.api",
     "CaseResult": "mechsim.pipeline",
     "MechsimError": "mechsim.errors",

@@ -52,6 +52,8 @@ def _builtin() -> None:
                             second_order=True))
     register_kind(ModelKind("state_space", StateSpaceModelSpec, checks.check_model_file, simulates=False))
     register_kind(ModelKind("second_order", SecondOrderModelSpec, checks.check_model_file, simulates=False, second_order=True))
+    # the 3-D kinds register themselves with their builders (mechsim.models.register)
+    from ..models import multibody  # noqa: F401
 
 
 _builtin()

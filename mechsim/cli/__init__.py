@@ -27,6 +27,7 @@ COMMANDS = {
     "batch": "mechsim.cli.batch:batch",
     "frequency": "mechsim.cli.frequency:frequency",
     "identify": "mechsim.cli.identify:identify",
+    "kinematics": "mechsim.cli.kinematics:kinematics",
     "modal": "mechsim.cli.modal:modal",
     "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
@@ -43,6 +44,7 @@ Examples:
   mechsim reduce cases/sicomat_5m4s.yaml --method balanced --order 6
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
+  mechsim kinematics cases/stewart_dietmaier.yaml --all
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
   mechsim identify cases/emps_identify.yaml -o output/emps_identified.yaml
   mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600

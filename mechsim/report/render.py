@@ -335,6 +335,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         measurement=case.spec.measurement,
         figures=figures,
         wall_times=case_result.wall_times,
+        kinematics=case_result.results.get("kinematics"),
         failed=case_result.failed,
     )
 
@@ -359,7 +360,13 @@ def build_figures(case_result) -> dict[str, list[str]]:
     simulation = results.get("simulate")
     if simulation is not None:
         runs = list(simulation.runs.values())
-        add("time_histories", *fig.time_histories(runs, fig.simulation_panels(runs[0])))
+        # multibody runs have their own figures (templates/multibody.html.j2); the others the time histories
+        multibody = {run.name: fig.multibody_figures(run) for run in runs}
+        for run_name, figures in multibody.items():
+            for key, figure in figures.items():
+                add(f"multibody_{run_name}_{key}", figure)
+        if not any(multibody.values()):
+            add("time_histories", *fig.time_histories(runs, fig.simulation_panels(runs[0])))
     curves = results.get("torque_speed")
     if curves is not None:
         add("torque_speed", fig.torque_speed_curves(curves))
