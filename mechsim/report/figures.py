@@ -126,6 +126,15 @@ class Layout:
                            handlelength=2.2, columnspacing=1.2)
 
 
+def free_figure(width: float, height: float):
+    """A figure whose axes matplotlib's constrained layout places (3-D views, colour bars, grids
+    of panels), in the report's style; at most the print area's size."""
+    from matplotlib.figure import Figure
+
+    _setup()
+    return Figure(figsize=(min(width, WIDTH), min(height, MAX_HEIGHT)), layout="constrained")
+
+
 LEGEND_SIZE = 7.5  # pt (rcParams legend.fontsize)
 
 
@@ -708,10 +717,9 @@ def is_multibody_run(run) -> bool:
 
 def _stacked(run, panels, title: str):
     """Stacked panels sharing the time axis: ``panels`` = [(names, labels, y label), ...]."""
-    plt = _pyplot()
     panels = [(names, labels, ylabel) for names, labels, ylabel in panels if any(n in run.signals for n in names)]
-    figure, axes = plt.subplots(len(panels), 1, figsize=(WIDTH, min(MAX_HEIGHT, 1.8 * len(panels) + 0.6)), sharex=True, squeeze=False,
-                                layout="constrained")
+    figure = free_figure(WIDTH, 1.8 * len(panels) + 0.6)
+    axes = figure.subplots(len(panels), 1, sharex=True, squeeze=False)
     for axis, (names, labels, ylabel) in zip(axes[:, 0], panels):
         for colour, name, label in zip(MODE_COLOURS * 2, names, labels):
             if name in run.signals:
@@ -755,7 +763,8 @@ def leg_drives(run):
 
 def stewart_sketch(run, count: int = 4):
     """The platform, its legs and the base at ``count`` instants spread over the run (3-D)."""
-    plt = _pyplot()
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
+
     signals = run.signals
     base = np.array([[signals[f"leg{i}:base_{a}"].values[0] for a in "xyz"] for i in range(1, 7)])
     tops = np.stack([np.column_stack([signals[f"leg{i}:top_{a}"].values for a in "xyz"]) for i in range(1, 7)], axis=1)
@@ -771,7 +780,7 @@ def stewart_sketch(run, count: int = 4):
         return points[..., order[0]], flip * points[..., order[1]], points[..., order[2]]
 
     instants = np.unique(np.linspace(0, run.time.size - 1, count).round().astype(int))
-    figure = plt.figure(figsize=(WIDTH, 6.4), layout="constrained")
+    figure = free_figure(WIDTH, 6.4)
     everything = np.vstack([base, tops.reshape(-1, 3)])
     low, high = everything.min(axis=0), everything.max(axis=0)
     centre, half = (low + high) / 2, max(float(np.max(high - low)) / 2, 1e-9)

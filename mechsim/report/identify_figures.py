@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figures import COLOURS, MAX_HEIGHT, PIXELS_PER_INCH, WIDTH, _pyplot, envelope
+from .figures import COLOURS, MAX_HEIGHT, PIXELS_PER_INCH, WIDTH, envelope, free_figure
 
 COLUMNS = int(WIDTH * PIXELS_PER_INCH)  # envelope columns: one per pixel of the printed width
 
@@ -19,10 +19,9 @@ def record_fit(record, method: str):
     measured and fitted frequency response with its coherence (FRF)."""
     if np.iscomplexobj(record.measured):
         return _frequency_fit(record)
-    plt = _pyplot()
     channels = len(record.channels)
-    figure, axes = plt.subplots(2 * channels, 1, figsize=(WIDTH, min(MAX_HEIGHT, 2.6 * channels + 0.6)), sharex=True, squeeze=False,
-                                height_ratios=[2.0, 1.0] * channels, layout="constrained")
+    figure = free_figure(WIDTH, 2.6 * channels + 0.6)
+    axes = figure.subplots(2 * channels, 1, sharex=True, squeeze=False, height_ratios=[2.0, 1.0] * channels)
     estimated = "estimated (inverse model)" if method == "idim-ls" else "simulated"
     for i, (channel, unit) in enumerate(zip(record.channels, record.units)):
         top, bottom = axes[2 * i, 0], axes[2 * i + 1, 0]
@@ -40,9 +39,8 @@ def record_fit(record, method: str):
 
 
 def _frequency_fit(record):
-    plt = _pyplot()
-    figure, (magnitude, phase, coherence) = plt.subplots(3, 1, figsize=(WIDTH, 6.0), sharex=True, height_ratios=(2.0, 1.3, 0.9),
-                                                         layout="constrained")
+    figure = free_figure(WIDTH, 6.0)
+    magnitude, phase, coherence = figure.subplots(3, 1, sharex=True, height_ratios=(2.0, 1.3, 0.9))
     f = record.axis
     h, g = record.measured[:, 0], record.estimated[:, 0]
     unit = record.units[0]
@@ -65,11 +63,11 @@ def _frequency_fit(record):
 
 def correlation_map(result):
     """The correlation matrix of the estimates as a heat map, each cell labelled."""
-    plt = _pyplot()
     correlation = result.correlation
     n = correlation.shape[0]
     size = min(WIDTH - 1.2, 2.2 + 0.55 * n)
-    figure, axis = plt.subplots(figsize=(size + 1.2, size), layout="constrained")
+    figure = free_figure(size + 1.2, size)
+    axis = figure.subplots()
     image = axis.imshow(correlation, vmin=-1.0, vmax=1.0, cmap="RdBu_r")
     labels = [f"{i + 1}" for i in range(n)]
     axis.set_xticks(range(n), labels)

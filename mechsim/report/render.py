@@ -187,6 +187,7 @@ def target_text(targets: dict) -> str:
 #: how each acceptance metric is shown: fractions in % (as the case file writes the limits),
 #: fit already in %, RMSE and errors in the signal's unit
 _CHECK_FORMATS = {"relative_error": "percent", "nrmse": "percent", "tube_outside_fraction": "percent",
+                  "overlap_fraction": "percent",
                   "fit_percent": "percent_value", "correlation": "plain", "rmse": "unit", "max_abs_error": "unit"}
 
 
@@ -196,7 +197,8 @@ def check_rows(comparison) -> list[dict]:
 
     rows = []
     for check in comparison.checks:
-        unit = comparison.signals[check.signal].unit
+        # a signal's check, or one of the whole measurement (its coverage of the simulated span)
+        unit = comparison.signals[check.signal].unit if check.signal in comparison.signals else ""
         kind = _CHECK_FORMATS.get(check.metric, "plain")
 
         def show(value, given: bool) -> str:
