@@ -129,6 +129,7 @@ FIVE_MASS_RUN = """
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("noisy", NOISY)
 def test_idim_ls_recovers_the_5m4s_axis(tmp_path, noisy):
     """Every body's position measured (noise 1 nm when noisy), the motor force (noise 2 N).

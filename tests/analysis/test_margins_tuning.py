@@ -48,6 +48,7 @@ def test_every_crossover_found_with_its_margin_against_a_dense_sweep():
     assert got.delay_margin_s == min(c.delay_margin_s for c in got.crossovers) > 0
 
 
+@pytest.mark.slow
 def test_sampled_loop_crossovers_against_python_control():
     """The 5M4S axis's sampled speed loop: python-control evaluates the same discrete state-space
     loop on a dense grid up to Nyquist; every crossover it shows is one of ours, at our frequency

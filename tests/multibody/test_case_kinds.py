@@ -347,6 +347,7 @@ analyses:
     assert f"{path}:7: analyses.simulate.solver.step: step is a setting of the HHT integrator" in result.stderr
 
 
+@pytest.mark.slow
 def test_the_systems_follow_the_system_protocol(bundled_result):
     from mechsim.models.system import System
 

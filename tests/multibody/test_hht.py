@@ -116,6 +116,7 @@ def _classical_hht(omega, h, alpha, x0, steps):
     return np.array(out), np.max(np.abs(np.linalg.eigvals(amplification)))
 
 
+@pytest.mark.slow
 def test_energy_alpha_zero_elastic_pendulum_dense_path():
     # a body on a spring (3-D elastic pendulum, sqrt(k/m) = 20 rad/s): the spring's derivatives go
     # into the iteration matrix (dense LU path), alpha = 0 with the velocity projection; the

@@ -176,6 +176,7 @@ def test_klingel_wavelength_of_the_free_conical_wheelset():
         assert np.max(np.abs(yv)) == pytest.approx(3e-3, rel=1e-8)
 
 
+@pytest.mark.slow
 def test_klingel_method_equals_the_wavelength_of_the_nonlinear_motion():
     """For the non-linear E1 Delta r the EN 15302 quadrature agrees with the wavelength of the
     integrated kinematic motion (zero crossings) at 3 mm amplitude."""
