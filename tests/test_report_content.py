@@ -127,7 +127,7 @@ def test_loop_plots_span_the_loops_features_and_a_few_settling_times(bundled_res
     loops = {f"{name} loop": a for name, a in frequency.loops.items()}
     steps = fig.loop_steps(loops)
     for axis, analysis in zip(steps.axes, frequency.loops.values()):
-        settling = analysis.step["settling_time_s"]
+        settling = analysis.step.settling_time_s
         assert settling < axis.get_xlim()[1] <= fig.SETTLING_SPAN * settling * (1 + 1e-9)
         assert axis.get_xlim()[1] < analysis.step_time[-1] / 2  # the closed-loop step ran far longer
     speed = frequency.loops["speed"]

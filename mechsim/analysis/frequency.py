@@ -369,13 +369,38 @@ def margins(response, omega: np.ndarray, *, delay: float = 0.0) -> Margins:
                    gm, wg, dm, tuple(crossovers))
 
 
+@dataclass(frozen=True)
+class StepInfo:
+    """Characteristics of a closed loop's unit step response (python-control ``step_info``
+    semantics): ``rise_time_s`` [s] from 10 % to 90 % of ``steady_state``, ``settling_time_s`` [s]
+    into a 2 % band, ``overshoot_percent`` [%] over the final value, ``peak`` (in the loop's output
+    unit) at ``peak_time_s`` [s]. An unstable loop has no step response: ``unstable`` is True and
+    every value None. A value that the response does not reach (it never rises to 90 %, never
+    settles) is None."""
+
+    rise_time_s: float | None = None
+    settling_time_s: float | None = None
+    overshoot_percent: float | None = None
+    peak: float | None = None
+    peak_time_s: float | None = None
+    steady_state: float | None = None
+    unstable: bool = False
+
+    def to_dict(self) -> dict:
+        return {"rise_time_s": self.rise_time_s, "settling_time_s": self.settling_time_s,
+                "overshoot_percent": self.overshoot_percent, "peak": self.peak, "peak_time_s": self.peak_time_s,
+                "steady_state": self.steady_state, "unstable": self.unstable}
+
+
 def step_info(t: np.ndarray, y: np.ndarray, final: float | None = None, settling: float = 0.02,
-              rise=(0.1, 0.9)) -> dict:
-    """Rise time, settling time, overshoot, peak (python-control ``step_info`` semantics)."""
+              rise=(0.1, 0.9)) -> StepInfo:
+    """Rise time, settling time, overshoot, peak of a step response ``y`` at times ``t`` [s]
+    (python-control ``step_info`` semantics); ``final``: the steady-state value (default: the
+    last sample); ``settling``: the settling band as a fraction of it; ``rise``: the rise-time
+    fractions."""
     final = float(y[-1]) if final is None else final
     if final == 0 or not np.isfinite(final):
-        return {"rise_time_s": None, "settling_time_s": None, "overshoot_percent": None, "peak": float(np.max(np.abs(y))),
-                "peak_time_s": float(t[int(np.argmax(np.abs(y)))]), "steady_state": final}
+        return StepInfo(peak=float(np.max(np.abs(y))), peak_time_s=float(t[int(np.argmax(np.abs(y)))]), steady_state=final)
     sign = 1.0 if final > 0 else -1.0
     ys = sign * y
     fs = abs(final)
@@ -389,13 +414,18 @@ def step_info(t: np.ndarray, y: np.ndarray, final: float | None = None, settling
     settling_time = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < len(t) else (0.0 if not outside.size else None)
     peak_index = int(np.argmax(ys))
     overshoot = max(0.0, (ys[peak_index] - fs) / fs * 100.0)
-    return {"rise_time_s": rise_time, "settling_time_s": settling_time, "overshoot_percent": float(overshoot),
-            "peak": float(y[peak_index]), "peak_time_s": float(t[peak_index]), "steady_state": float(final)}
+    return StepInfo(rise_time, settling_time, float(overshoot), float(y[peak_index]), float(t[peak_index]), float(final))
 
 
 # ------------------------------------------------------------------------------------ analysis
 @dataclass(frozen=True, eq=False)
 class LoopAnalysis:
+    """One loop of a cascade on the complete model: the open- and closed-loop frequency responses
+    at ``omega`` [rad/s] (complex, output per reference in the loop's ``unit``), the margins, the
+    closed loop's -3 dB ``bandwidth_rad_s`` [rad/s] and resonance peak [dB] at ``resonance_rad_s``
+    [rad/s], whether the closed loop is stable, and its step response (``step_time`` [s],
+    ``step_response``, NaN for an unstable loop) with its characteristics ``step``."""
+
     name: str
     omega: np.ndarray
     open_loop: np.ndarray
@@ -407,18 +437,22 @@ class LoopAnalysis:
     stable: bool
     step_time: np.ndarray
     step_response: np.ndarray
-    step: dict
+    step: StepInfo
     unit: str
 
     def to_dict(self) -> dict:
         return {"loop": self.name, "stable": self.stable, **self.margins.to_dict(),
                 "bandwidth_rad_s": self.bandwidth_rad_s,
                 "bandwidth_hz": None if self.bandwidth_rad_s is None else self.bandwidth_rad_s / (2 * math.pi),
-                "resonance_peak_db": self.resonance_peak_db, "resonance_rad_s": self.resonance_rad_s, "step": self.step}
+                "resonance_peak_db": self.resonance_peak_db, "resonance_rad_s": self.resonance_rad_s, "step": self.step.to_dict()}
 
 
 @dataclass(frozen=True, eq=False)
 class FrequencyResult:
+    """Frequency analysis of a cascade: each loop's :class:`LoopAnalysis` by name ("speed",
+    "position"), the controller's ``sample_time`` [s] (None: continuous), how the loops were
+    formed (``method``), the gains analysed and notes on what the numbers mean."""
+
     loops: dict[str, LoopAnalysis]
     sample_time: float | None
     method: str
@@ -433,7 +467,7 @@ class FrequencyResult:
     def to_pandas(self):
         import pandas as pd
 
-        return pd.DataFrame([{k: v for k, v in loop.to_dict().items() if k != "step"} | {f"step {k}": v for k, v in loop.step.items()}
+        return pd.DataFrame([{k: v for k, v in loop.to_dict().items() if k != "step"} | {f"step {k}": v for k, v in loop.step.to_dict().items()}
                              for loop in self.loops.values()]).set_index("loop")
 
 
@@ -498,7 +532,7 @@ def loop_analysis(cascade: Cascade, loop: str, gains: Gains | None = None, *, gr
     # static gain just above DC: a pole at z = 1 that the output cannot see (a floating axis's
     # position under speed control) would make the value at exactly DC 0/0
     final = float(closed_system.response(np.array([grid[0] * 1e-3]))[0, output, 0].real) if stable else None
-    info = step_info(t, response, final) if stable else {"unstable": True}
+    info = step_info(t, response, final) if stable else StepInfo(unstable=True)
     unit = cascade.plant.system.linear.output_units[cascade.plant.system.linear.output_names.index(
         cascade.controller.position.output if loop == "position" else cascade.controller.speed.output)]
     if loop == "speed" and cascade.controller.speed.from_position:

@@ -27,6 +27,7 @@ reached, never with a silently poor result.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -52,21 +53,102 @@ class TuneOptions:
     min_phase_margin_deg: float = 30.0  # time approach: least phase margin of both loops' results
 
 
+@dataclass(frozen=True)
+class LoopSummary:
+    """What gains achieve on one loop of the complete model: ``phase_margin_deg`` [deg] at
+    ``crossover_rad_s`` [rad/s] (the crossover a tuning designs, else python-control's headline),
+    ``gain_margin_db`` [dB], ``delay_margin_s`` [s] over every crossover, the number of
+    ``crossovers``, the closed loop's ``bandwidth_rad_s`` [rad/s], stability and step
+    ``overshoot_percent`` [%] and ``rise_time_s`` [s] (None where the loop has none)."""
+
+    phase_margin_deg: float | None
+    crossover_rad_s: float | None
+    gain_margin_db: float | None
+    delay_margin_s: float | None
+    crossovers: int
+    bandwidth_rad_s: float | None
+    stable: bool
+    overshoot_percent: float | None
+    rise_time_s: float | None
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
 @dataclass(frozen=True, eq=False)
 class Tuning:
-    """Gains with what they achieve on the complete model."""
+    """Gains with what they achieve on the complete model: the speed loop's and (with a position
+    loop) the position loop's :class:`LoopSummary`, and the loops' analyses for the report."""
 
     gains: Gains
-    speed: dict
-    position: dict | None
+    speed: LoopSummary
+    position: LoopSummary | None
     loops: dict = field(default_factory=dict, compare=False, repr=False)  # LoopAnalysis per loop, for the report
 
     def to_dict(self) -> dict:
-        speed = {"kp": self.gains.kp, "ti": self.gains.ti, "structure": self.gains.structure, **self.speed}
+        speed = {"kp": self.gains.kp, "ti": self.gains.ti, "structure": self.gains.structure, **self.speed.to_dict()}
         out = {"speed_loop": speed}
         if self.position is not None:
-            out["position_loop"] = {"kv": self.gains.kv, **self.position}
+            out["position_loop"] = {"kv": self.gains.kv, **self.position.to_dict()}
         return out
+
+
+@dataclass(frozen=True)
+class FrequencyTargets:
+    """What the frequency approach aims at: the crossovers [rad/s] from the first flexible mode
+    (w = 2 pi f / c), the speed loop's phase margin [deg] at its crossover, the least position
+    phase margin [deg] and gain margin [dB], the divisors c, and the rigid model's speed gain
+    K (v = K F / s) the start values come from."""
+
+    speed_crossover_rad_s: float
+    position_crossover_rad_s: float | None
+    speed_phase_margin_deg: float
+    position_phase_margin_deg_min: float
+    gain_margin_db_min: float
+    c_speed: float
+    c_position: float
+    rigid_speed_gain: float
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class TimeTargets:
+    """What the time approach aims at: step overshoots as fractions (speed, the window of the
+    integral action, position) and the least phase margin [deg] and gain margin [dB] of both loops."""
+
+    speed_overshoot: float
+    integral_overshoot: tuple[float, float]
+    position_overshoot: float
+    phase_margin_deg_min: float
+    gain_margin_db_min: float
+
+    def to_dict(self) -> dict:
+        out = dataclasses.asdict(self)
+        out["integral_overshoot"] = list(self.integral_overshoot)
+        return out
+
+
+@dataclass(frozen=True)
+class TuningStep:
+    """One recorded evaluation of a tuning: its ``stage``, the gains tried and what they gave on
+    the loop tuned at that stage (margins [deg, rad/s, dB] or step overshoot [%] and rise time [s];
+    None where the stage does not look at it)."""
+
+    stage: str
+    kp: float
+    ti: float | None
+    kv: float | None = None
+    stable: bool | None = None
+    phase_margin_deg: float | None = None
+    crossover_rad_s: float | None = None
+    gain_margin_db: float | None = None
+    overshoot_percent: float | None = None
+    rise_time_s: float | None = None
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,11 +159,11 @@ class TuneResult:
 
     method: str
     mechanical_frequency_hz: float | None
-    targets: dict
+    targets: FrequencyTargets | TimeTargets
     initial: Tuning | None
     optimised: Tuning
     iterations: int
-    history: tuple[dict, ...] = ()
+    history: tuple[TuningStep, ...] = ()
     notes: tuple[str, ...] = field(default=())
     unmet: tuple[str, ...] = field(default=())
 
@@ -91,9 +173,9 @@ class TuneResult:
 
     def to_dict(self) -> dict:
         document = {"method": self.method, "mechanical_frequency_hz": self.mechanical_frequency_hz,
-                    "targets": self.targets, **self.optimised.to_dict(),
+                    "targets": self.targets.to_dict(), **self.optimised.to_dict(),
                     "initial": self.initial.to_dict() if self.initial is not None else None,
-                    "iterations": self.iterations, "history": list(self.history), "notes": list(self.notes),
+                    "iterations": self.iterations, "history": [step.to_dict() for step in self.history], "notes": list(self.notes),
                     "feasible": self.feasible, "unmet": list(self.unmet)}
         return document
 
@@ -105,24 +187,22 @@ class TuneResult:
             if tuning is None:
                 continue
             row = {"tuning": label, "kp": tuning.gains.kp, "ti [s]": tuning.gains.ti, "kv [1/s]": tuning.gains.kv}
-            for loop, values in (("speed", tuning.speed), ("position", tuning.position or {})):
-                for key in ("phase_margin_deg", "crossover_rad_s", "gain_margin_db", "overshoot_percent"):
-                    if key in values:
-                        row[f"{loop} {key}"] = values[key]
+            for loop, values in (("speed", tuning.speed), ("position", tuning.position)):
+                if values is not None:
+                    for key in ("phase_margin_deg", "crossover_rad_s", "gain_margin_db", "overshoot_percent"):
+                        row[f"{loop} {key}"] = getattr(values, key)
             rows.append(row)
         return pd.DataFrame(rows).set_index("tuning")
 
 
-def _summary(analysis, design_rad_s: float | None = None) -> dict:
+def _summary(analysis, design_rad_s: float | None = None) -> LoopSummary:
     """A loop's margins; with ``design_rad_s`` the phase margin and crossover are those of the
     crossover nearest that frequency (the one a tuning designs), else python-control's headline."""
     m = analysis.margins
     design = m.nearest(design_rad_s) if design_rad_s is not None else None
     pm, wc = (design.phase_margin_deg, design.frequency_rad_s) if design is not None else (m.phase_margin_deg, m.crossover_rad_s)
-    return {"phase_margin_deg": pm, "crossover_rad_s": wc, "gain_margin_db": m.gain_margin_db,
-            "delay_margin_s": m.delay_margin_s, "crossovers": len(m.crossovers), "bandwidth_rad_s": analysis.bandwidth_rad_s,
-            "stable": analysis.stable, "overshoot_percent": analysis.step.get("overshoot_percent"),
-            "rise_time_s": analysis.step.get("rise_time_s")}
+    return LoopSummary(pm, wc, m.gain_margin_db, m.delay_margin_s, len(m.crossovers), analysis.bandwidth_rad_s,
+                       analysis.stable, analysis.step.overshoot_percent, analysis.step.rise_time_s)
 
 
 def evaluate(cascade: Cascade, gains: Gains, design: tuple[float, float] | None = None) -> Tuning:
@@ -244,15 +324,13 @@ def _tune_frequency(plant, controller, modal, options: TuneOptions) -> TuneResul
     first_pass = minimize(objective, x0, args=(False,), method="Nelder-Mead", options={"xatol": 1e-6, "fatol": 1e-6, "maxiter": 400})
     best = first_pass.x
     m_first, _ = _speed_margins(cascade, grid, gains_from(best))
-    history.append({"stage": "phase margin and bandwidth", "kp": math.exp(best[0]), "ti": math.exp(best[1]),
-                    **m_first.to_dict()})
+    history.append(_margin_step("phase margin and bandwidth", best, m_first))
     notes = []
     if m_first.gain_margin_db is not None and m_first.gain_margin_db < options.gain_margin_db:
         second = minimize(objective, best, args=(True,), method="Nelder-Mead", options={"xatol": 1e-6, "fatol": 1e-6, "maxiter": 600})
         best = second.x
         m_second, _ = _speed_margins(cascade, grid, gains_from(best))
-        history.append({"stage": "with the gain-margin constraint", "kp": math.exp(best[0]), "ti": math.exp(best[1]),
-                        **m_second.to_dict()})
+        history.append(_margin_step("with the gain-margin constraint", best, m_second))
         notes.append(f"the phase-margin tuning left a gain margin of {m_first.gain_margin_db:.2f} dB; re-optimised with the "
                      f"{options.gain_margin_db:g} dB constraint")
     speed_gains = gains_from(best)
@@ -267,10 +345,8 @@ def _tune_frequency(plant, controller, modal, options: TuneOptions) -> TuneResul
     unmet = _unmet(final, options, w_speed, w_position)
     if unmet:
         notes.append(f"requirements not met by the best compromise found ({_reached(final_gains)}): " + "; ".join(unmet))
-    targets = {"speed_crossover_rad_s": w_speed, "position_crossover_rad_s": w_position,
-               "speed_phase_margin_deg": options.phase_margin_speed_deg, "position_phase_margin_deg_min": options.phase_margin_position_deg,
-               "gain_margin_db_min": options.gain_margin_db, "c_speed": options.c_speed, "c_position": options.c_position,
-               "rigid_speed_gain": k_speed}
+    targets = FrequencyTargets(w_speed, w_position, options.phase_margin_speed_deg, options.phase_margin_position_deg,
+                               options.gain_margin_db, options.c_speed, options.c_position, k_speed)
     notes.insert(0, f"first flexible mode {f_mech:.5g} Hz (mode {first.number}): w_speed = 2 pi f / {options.c_speed:g}, "
                     f"w_pos = 2 pi f / {options.c_position:g}")
     return TuneResult("frequency", f_mech, targets, initial, final, count["n"], tuple(history), tuple(notes), tuple(unmet))
@@ -284,31 +360,37 @@ def _unmet(tuning: Tuning, options: TuneOptions, w_speed: float | None, w_positi
     failures = []
     frequency = w_speed is not None
     s = tuning.speed
-    if not s["stable"]:
+    if not s.stable:
         failures.append("the speed loop is unstable")
-    if s["phase_margin_deg"] is None:
+    if s.phase_margin_deg is None:
         failures.append("the speed loop has no gain crossover")
     elif frequency:
-        if abs(s["phase_margin_deg"] - options.phase_margin_speed_deg) > 1.0:
-            failures.append(f"speed phase margin {s['phase_margin_deg']:.2f} deg, wanted {options.phase_margin_speed_deg:g} +- 1 deg")
-        if abs(s["crossover_rad_s"] / w_speed - 1) > 0.02:
-            failures.append(f"speed crossover {s['crossover_rad_s']:.4g} rad/s, wanted {w_speed:.4g} rad/s +- 2 %")
-    elif s["phase_margin_deg"] < options.min_phase_margin_deg:
-        failures.append(f"speed phase margin {s['phase_margin_deg']:.2f} deg at {s['crossover_rad_s']:.4g} rad/s, "
+        if abs(s.phase_margin_deg - options.phase_margin_speed_deg) > 1.0:
+            failures.append(f"speed phase margin {s.phase_margin_deg:.2f} deg, wanted {options.phase_margin_speed_deg:g} +- 1 deg")
+        if abs(s.crossover_rad_s / w_speed - 1) > 0.02:
+            failures.append(f"speed crossover {s.crossover_rad_s:.4g} rad/s, wanted {w_speed:.4g} rad/s +- 2 %")
+    elif s.phase_margin_deg < options.min_phase_margin_deg:
+        failures.append(f"speed phase margin {s.phase_margin_deg:.2f} deg at {s.crossover_rad_s:.4g} rad/s, "
                         f"needed >= {options.min_phase_margin_deg:g} deg")
-    if s["gain_margin_db"] is not None and s["gain_margin_db"] < options.gain_margin_db - 1e-6:
-        failures.append(f"speed gain margin {s['gain_margin_db']:.2f} dB, needed >= {options.gain_margin_db:g} dB")
+    if s.gain_margin_db is not None and s.gain_margin_db < options.gain_margin_db - 1e-6:
+        failures.append(f"speed gain margin {s.gain_margin_db:.2f} dB, needed >= {options.gain_margin_db:g} dB")
     p = tuning.position
     if p is not None:
         least = options.phase_margin_position_deg if frequency else options.min_phase_margin_deg
-        if not p["stable"]:
+        if not p.stable:
             failures.append("the position loop is unstable")
-        elif p["phase_margin_deg"] is not None and p["phase_margin_deg"] < least:
-            failures.append(f"position phase margin {p['phase_margin_deg']:.2f} deg at {p['crossover_rad_s']:.4g} rad/s, "
+        elif p.phase_margin_deg is not None and p.phase_margin_deg < least:
+            failures.append(f"position phase margin {p.phase_margin_deg:.2f} deg at {p.crossover_rad_s:.4g} rad/s, "
                             f"needed >= {least:g} deg")
-        if p["gain_margin_db"] is not None and p["gain_margin_db"] < options.gain_margin_db - 1e-6:
-            failures.append(f"position gain margin {p['gain_margin_db']:.2f} dB, needed >= {options.gain_margin_db:g} dB")
+        if p.gain_margin_db is not None and p.gain_margin_db < options.gain_margin_db - 1e-6:
+            failures.append(f"position gain margin {p.gain_margin_db:.2f} dB, needed >= {options.gain_margin_db:g} dB")
     return failures
+
+
+def _margin_step(stage: str, x, margins) -> TuningStep:
+    """A frequency-approach step: the gains at log-parameters ``x`` and the speed loop's margins."""
+    return TuningStep(stage, math.exp(x[0]), math.exp(x[1]), phase_margin_deg=margins.phase_margin_deg,
+                      crossover_rad_s=margins.crossover_rad_s, gain_margin_db=margins.gain_margin_db)
 
 
 def _reached(gains: Gains) -> str:
@@ -331,13 +413,13 @@ def _tune_time(plant, controller, modal, options: TuneOptions) -> TuneResult:
         return analysis
 
     def record(stage, kp, ti, kv, analysis):
-        history.append({"stage": stage, "kp": kp, "ti": ti, "kv": kv, "stable": analysis.stable,
-                        "overshoot_percent": analysis.step.get("overshoot_percent"), "rise_time_s": analysis.step.get("rise_time_s")})
+        history.append(TuningStep(stage, kp, ti, kv, analysis.stable, overshoot_percent=analysis.step.overshoot_percent,
+                                  rise_time_s=analysis.step.rise_time_s))
 
     def overshoot(analysis) -> float:
         if not analysis.stable:
             return math.inf
-        return analysis.step["overshoot_percent"] / 100.0
+        return analysis.step.overshoot_percent / 100.0
 
     def search(evaluate_at, lo, hi, target, label, increasing=True, rtol=0.02, limit=40):
         """Bisection in log space for overshoot(target) (monotone in the parameter)."""
@@ -419,8 +501,8 @@ def _tune_time(plant, controller, modal, options: TuneOptions) -> TuneResult:
     unmet = _unmet(final, options, None, None)
     if unmet:
         notes.append(f"requirements not met by the best compromise found ({_reached(final.gains)}): " + "; ".join(unmet))
-    targets = {"speed_overshoot": options.speed_overshoot, "integral_overshoot": list(window), "position_overshoot": options.position_overshoot,
-               "phase_margin_deg_min": options.min_phase_margin_deg, "gain_margin_db_min": options.gain_margin_db}
+    targets = TimeTargets(options.speed_overshoot, tuple(window), options.position_overshoot, options.min_phase_margin_deg,
+                          options.gain_margin_db)
     notes = tuple(notes)
     return TuneResult("time", f_mech, targets, evaluate(cascade, base), final, len(history), tuple(history), notes, tuple(unmet))
 

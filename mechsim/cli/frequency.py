@@ -37,5 +37,5 @@ def frequency(case: str, loops: tuple[str, ...], as_json: bool) -> None:
                    f"{num(m.phase_crossover_rad_s, '.5g')} rad/s; delay margin {num(m.delay_margin_s, '.4g')} s")
         click.echo(f"    closed loop: bandwidth (-3 dB) {num(loop.bandwidth_rad_s, '.5g')} rad/s, resonance peak "
                    f"{loop.resonance_peak_db:.2f} dB at {loop.resonance_rad_s:.5g} rad/s; step: overshoot "
-                   f"{num(loop.step.get('overshoot_percent'), '.2f')} %, rise {num(loop.step.get('rise_time_s'), '.4g')} s, "
-                   f"settling {num(loop.step.get('settling_time_s'), '.4g')} s")
+                   f"{num(loop.step.overshoot_percent, '.2f')} %, rise {num(loop.step.rise_time_s, '.4g')} s, "
+                   f"settling {num(loop.step.settling_time_s, '.4g')} s")

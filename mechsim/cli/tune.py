@@ -64,12 +64,12 @@ def write_tuned(case, result, output: Path) -> None:
 
 
 def _row(label, tuning):
-    s, p = tuning.speed, tuning.position or {}
+    s, p = tuning.speed, tuning.position
     def num(x, fmt):
         return "-" if x is None else format(x, fmt)
     return (f"{label:<10} kp {num(tuning.gains.kp, '.5g'):>10}  ti {num(tuning.gains.ti, '.5g'):>10} s  kv {num(tuning.gains.kv, '.5g'):>9} 1/s | "
-            f"speed PM {num(s.get('phase_margin_deg'), '.2f'):>6} deg at {num(s.get('crossover_rad_s'), '.4g'):>7} rad/s, GM {num(s.get('gain_margin_db'), '.2f'):>6} dB | "
-            f"position PM {num(p.get('phase_margin_deg'), '.2f'):>6} deg at {num(p.get('crossover_rad_s'), '.4g'):>7} rad/s, GM {num(p.get('gain_margin_db'), '.2f'):>6} dB")
+            f"speed PM {num(s.phase_margin_deg, '.2f'):>6} deg at {num(s.crossover_rad_s, '.4g'):>7} rad/s, GM {num(s.gain_margin_db, '.2f'):>6} dB | "
+            f"position PM {num((p.phase_margin_deg if p is not None else None), '.2f'):>6} deg at {num((p.crossover_rad_s if p is not None else None), '.4g'):>7} rad/s, GM {num((p.gain_margin_db if p is not None else None), '.2f'):>6} dB")
 
 
 def format_tuning(name: str, result) -> str:

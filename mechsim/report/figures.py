@@ -600,15 +600,15 @@ def nichols(loops: dict):
 
 def step_label(label: str, analysis) -> str:
     info = analysis.step
-    if info.get("unstable"):
+    if info.unstable:
         return f"{label}: unstable"
     parts = []
-    if info.get("overshoot_percent") is not None:
-        parts.append(f"overshoot {formats.overshoot(info['overshoot_percent'])} %")
-    if info.get("rise_time_s"):
-        parts.append(f"rise {formats.seconds(info['rise_time_s'])} s")
-    if info.get("settling_time_s"):
-        parts.append(f"settling {formats.seconds(info['settling_time_s'])} s")
+    if info.overshoot_percent is not None:
+        parts.append(f"overshoot {formats.overshoot(info.overshoot_percent)} %")
+    if info.rise_time_s:
+        parts.append(f"rise {formats.seconds(info.rise_time_s)} s")
+    if info.settling_time_s:
+        parts.append(f"settling {formats.seconds(info.settling_time_s)} s")
     return f"{label}: " + ", ".join(parts) if parts else label
 
 
@@ -619,7 +619,7 @@ def loop_steps(loops: dict):
     axes = layout.axes if len(names) > 1 else [layout.axes[0]]
     for axis, name in zip(axes, names):
         chosen = [(label, a) for label, a in loops.items() if a.name == name]
-        settled = [a.step.get("settling_time_s") for _, a in chosen]
+        settled = [a.step.settling_time_s for _, a in chosen]
         end = max(float(a.step_time[-1]) for _, a in chosen)
         if all(s for s in settled):
             end = min(end, SETTLING_SPAN * max(settled))

@@ -160,7 +160,7 @@ _TARGETS = {
 }
 
 
-def target_text(targets: dict) -> str:
+def target_text(targets) -> str:
     """The tuning targets as one sentence, each in its quantity's format and unit."""
     from . import formats as f
 
@@ -178,7 +178,7 @@ def target_text(targets: dict) -> str:
         return f.num(value)
 
     parts = []
-    for key, value in targets.items():
+    for key, value in targets.to_dict().items():
         label, kind = _TARGETS.get(key, (key.replace("_", " "), "num"))
         parts.append(f"{label} {one(value, kind)}")
     return "; ".join(parts)
@@ -271,10 +271,10 @@ def summary_items(case_result) -> list[dict]:
             gains.append(f"kv = {f.num(g.kv)} {units['kv']}")
         rows = [("tuned gains", ", ".join(gains))]
         for loop, values in (("speed", tuning.optimised.speed), ("position", tuning.optimised.position)):
-            if values:
-                rows.append((f"tuned {loop} loop", f"phase margin {f.deg(values.get('phase_margin_deg'))} deg at "
-                             f"{f.hz(f.rad_s_to_hz(values.get('crossover_rad_s')))} Hz; gain margin {f.db(values.get('gain_margin_db'))} dB; "
-                             f"step overshoot {f.overshoot(values.get('overshoot_percent'))} %"))
+            if values is not None:
+                rows.append((f"tuned {loop} loop", f"phase margin {f.deg(values.phase_margin_deg)} deg at "
+                             f"{f.hz(f.rad_s_to_hz(values.crossover_rad_s))} Hz; gain margin {f.db(values.gain_margin_db)} dB; "
+                             f"step overshoot {f.overshoot(values.overshoot_percent)} %"))
         item("tuning", f"Controller tuning ({tuning.method} approach)", rows, f"{tuning.iterations} evaluations of the full-model loops.")
     simulation = results.get("simulate")
     if simulation is not None:

@@ -121,8 +121,8 @@ def test_step_info_semantics():
     wd = wn * math.sqrt(1 - zeta**2)
     y = 1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
     info = step_info(t, y, 1.0)
-    assert info["overshoot_percent"] == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-4)
-    assert info["peak_time_s"] == pytest.approx(math.pi / wd, abs=2e-3)
+    assert info.overshoot_percent == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-4)
+    assert info.peak_time_s == pytest.approx(math.pi / wd, abs=2e-3)
 
 
 @pytest.fixture(scope="module")
@@ -140,11 +140,11 @@ def test_5m4s_frequency_tuning_reaches_sicomat_targets(tuned_axis):
     f = result.mechanical_frequency_hz
     assert 75 < f < 85
     speed, position = result.optimised.speed, result.optimised.position
-    assert speed["phase_margin_deg"] == pytest.approx(45.0, abs=1.0)
-    assert speed["crossover_rad_s"] == pytest.approx(2 * math.pi * f / 4, rel=0.02)
-    assert speed["gain_margin_db"] >= 6.0
-    assert position["crossover_rad_s"] == pytest.approx(2 * math.pi * f / 16, rel=0.05)
-    assert position["gain_margin_db"] >= 6.0 and position["phase_margin_deg"] >= 60.0
+    assert speed.phase_margin_deg == pytest.approx(45.0, abs=1.0)
+    assert speed.crossover_rad_s == pytest.approx(2 * math.pi * f / 4, rel=0.02)
+    assert speed.gain_margin_db >= 6.0
+    assert position.crossover_rad_s == pytest.approx(2 * math.pi * f / 16, rel=0.05)
+    assert position.gain_margin_db >= 6.0 and position.phase_margin_deg >= 60.0
     assert result.initial is not None and result.iterations > 0
 
 
@@ -152,7 +152,7 @@ def test_tuned_overshoot_is_what_the_engine_simulates(tuned_axis):
     """The predicted speed-step overshoot of the tuned loop against the time-domain engine
     (speed loop alone, Coulomb friction off so the loop is the linear one the tuning saw)."""
     case, _, controller, result = tuned_axis
-    predicted = result.optimised.speed["overshoot_percent"]
+    predicted = result.optimised.speed.overshoot_percent
     text = AXIS.read_text().replace(", coulomb: 42 N}", "}")
     linear_case = case_from_text(text, str(AXIS), path=AXIS)
     system = build_system(linear_case)
@@ -175,10 +175,10 @@ def test_time_approach_records_iterations_and_hits_its_targets():
     modal = modal_analysis(system.linear, rigid_body_modes=system.rigid_body_modes, damped=False)
     result = tune(plant, controller, modal, TuneOptions(method="time"))
     assert result.iterations == len(result.history) > 5
-    stages = {h["stage"] for h in result.history}
+    stages = {h.stage for h in result.history}
     assert {"speed kp (ti large)", "speed ti", "position kv"} <= stages
-    assert 20.0 <= result.optimised.speed["overshoot_percent"] <= 40.0
-    assert result.optimised.position["overshoot_percent"] == pytest.approx(2.0, abs=0.3)
+    assert 20.0 <= result.optimised.speed.overshoot_percent <= 40.0
+    assert result.optimised.position.overshoot_percent == pytest.approx(2.0, abs=0.3)
 
 
 def test_infeasible_request_says_what_failed():

@@ -81,10 +81,10 @@ def test_time_approach_meets_the_margins_it_reports():
     result = api.tune(CASES / "sicomat_5m4s_axis.yaml", method="time")
     speed, position = result.optimised.speed, result.optimised.position
     assert result.feasible, result.unmet
-    assert speed["stable"] and speed["phase_margin_deg"] >= 30 and speed["gain_margin_db"] >= 6
-    assert position["phase_margin_deg"] >= 30 and position["gain_margin_db"] >= 6
-    assert 2.0 * 0.9 <= position["overshoot_percent"] <= 2.0 * 1.1  # the overshoot target still holds
-    assert speed["delay_margin_s"] > 0
+    assert speed.stable and speed.phase_margin_deg >= 30 and speed.gain_margin_db >= 6
+    assert position.phase_margin_deg >= 30 and position.gain_margin_db >= 6
+    assert 2.0 * 0.9 <= position.overshoot_percent <= 2.0 * 1.1  # the overshoot target still holds
+    assert speed.delay_margin_s > 0
     assert any("lowered" in note for note in result.notes)
 
 
@@ -98,8 +98,8 @@ def test_an_ordinary_belt_drive_is_tuned_and_runs_with_its_gains():
     f1 = api.modal_analysis(case).first_flexible().frequency_hz
     w_speed = 2 * math.pi * f1 / 4
     assert result.feasible, result.unmet
-    assert abs(result.optimised.speed["phase_margin_deg"] - 45.0) <= 1.0
-    np.testing.assert_allclose(result.optimised.speed["crossover_rad_s"], w_speed, rtol=0.02)
+    assert abs(result.optimised.speed.phase_margin_deg - 45.0) <= 1.0
+    np.testing.assert_allclose(result.optimised.speed.crossover_rad_s, w_speed, rtol=0.02)
     gains = result.optimised.gains
     control = case.spec.control
     np.testing.assert_allclose([gains.kp, gains.ti, gains.kv], [control.speed.kp, control.speed.ti, control.position.gain], rtol=0.01)
