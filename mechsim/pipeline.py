@@ -288,6 +288,11 @@ def control_setup(case: Case, system: System):
 
     if case.spec.control is None or case.spec.actuator is None:
         raise CaseError([case.problem("analyses", "frequency analysis and tuning need actuator and control sections")])
+    if getattr(system, "linear", None) is None:
+        # the loops are formed on one drive train's linear model; a multibody model's leg drives
+        # are coupled to the DAE at every step and have no such model
+        raise CaseError([case.problem("model.type", f"frequency analysis and tuning are of one drive train's loops (a lumped, "
+                                                    f"state_space or second_order model), not of a {case.spec.model.type} model")])
     from .control.cascade import build_controller
 
     plant = _actuated_plant(case, system)

@@ -10,7 +10,7 @@ import pytest
 
 from mechsim import api
 from mechsim.analysis.frequency import Cascade, margins
-from mechsim.errors import AnalysisError
+from mechsim.errors import AnalysisError, CaseError
 from mechsim.pipeline import build_system, control_setup
 from tests.conftest import CASES
 
@@ -118,6 +118,12 @@ def test_every_case_through_frequency_and_tune_without_an_internal_error(path, m
     """Either a result (a feasible tuning, or the best compromise with what it misses) or an
     AnalysisError saying why -- never another exception."""
     case = api.load_case(path)
+    if case.model.type in ("stewart", "multibody"):  # no single drive train's loops: the case's error, at its key
+        with pytest.raises(CaseError, match="model.type: frequency analysis and tuning are of one drive train"):
+            api.frequency_analysis(case)
+        with pytest.raises(CaseError, match="model.type"):
+            api.tune(case, method=method)
+        return
     try:
         analysis = api.frequency_analysis(case)
     except AnalysisError:
