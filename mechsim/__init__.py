@@ -35,6 +35,7 @@ _PUBLIC = {
     "compare": "mechsim.api",
     "identify": "mechsim.api",
     "kinematics": "mechsim.api",
+    "rail_contact": "mechsim.api",
     "write_outputs": "mechsim.api",
     "CaseResult": "mechsim.pipeline",
     "MechsimError": "mechsim.errors",

@@ -56,7 +56,7 @@ if TYPE_CHECKING:
     from .reduction.base import ReductionResult
 
 __all__ = ["Case", "load_case", "case_from_text", "run_case", "build_system", "simulate", "modal_analysis", "reduce",
-           "frequency_analysis", "tune", "compare", "identify", "kinematics", "write_outputs"]
+           "frequency_analysis", "tune", "compare", "identify", "kinematics", "rail_contact", "write_outputs"]
 
 
 def _case(case: Case | str | os.PathLike) -> Case:
@@ -236,6 +236,28 @@ def kinematics(case: Case | str | os.PathLike, *, pose=None, lengths=None, all_s
     if case.model.type != "stewart":
         raise CaseError([case.problem("model.type", f"kinematics is of a Stewart platform, not of a {case.model.type} model")])
     return run_analysis("kinematics", case, build(case), spec)
+
+
+def rail_contact(case: Case | str | os.PathLike):
+    """Contact geometry of the case's wheel/rail pair (``analyses.contact_geometry``; its defaults
+    when the case has none): delta r, contact angles, contact points vs lateral displacement,
+    equivalent conicity (EN 15302) and Klingel's wavelength, one result per entry."""
+    from .case.schema import ContactGeometrySpec
+    from .errors import CaseError
+    from .pipeline import build_system as build
+    from .pipeline import run_analysis
+
+    case = _case(case)
+    if case.model.type != "rail_contact":
+        raise CaseError([case.problem("model.type", f"contact geometry is of a wheel/rail pair (rail_contact), not of a "
+                                                    f"{case.model.type} model")])
+    spec = case.analyses.contact_geometry
+    if spec is None:
+        if case.spec.contact is None and case.model.inclination is None:
+            raise CaseError([case.problem("model", "give model.inclination (or analyses.contact_geometry entries with "
+                                                   "their own)")])
+        spec = ContactGeometrySpec()
+    return run_analysis("contact_geometry", case, build(case), spec)
 
 
 def write_outputs(result: CaseResult, output_dir: str | os.PathLike, *, pdf: bool = False) -> dict:

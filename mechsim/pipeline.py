@@ -127,6 +127,15 @@ def build_system(case: Case) -> System:
             if getattr(error, "key_problems", None):
                 raise CaseError([case.problem(path, message) for path, message in error.key_problems]) from None
             raise
+    if case.model.type == "rail_contact":
+        from .errors import CaseError, ModelError
+
+        try:  # profile and table files are read here
+            return build_from_spec(case.model, resolve=case.resolve, contact=case.spec.contact)
+        except ModelError as error:
+            if getattr(error, "key_problems", None):
+                raise CaseError([case.problem(path, message) for path, message in error.key_problems]) from None
+            raise
     return build_from_spec(case.model)
 
 
@@ -427,8 +436,21 @@ def _kinematics(case: Case, system: System, spec, earlier: dict):
                               all_solutions=spec.all)
 
 
+def _contact_geometry(case: Case, system, spec, earlier: dict):
+    from .errors import CaseError, DataError
+    from .rail.contact_case import contact_geometry
+
+    if not hasattr(system, "from_table"):
+        raise AnalysisError("contact geometry needs a wheel/rail pair (model type rail_contact)")
+    try:
+        return contact_geometry(system, spec, resolve=case.resolve)
+    except DataError as error:  # a reference table that changed since validation
+        raise CaseError([case.problem("analyses.contact_geometry", str(error))]) from None
+
+
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
 ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
+    "contact_geometry": _contact_geometry,
     "kinematics": _kinematics,
     "modal": _modal,
     "reduce": _reduce,

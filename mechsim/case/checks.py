@@ -35,7 +35,9 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
             if getattr(spec, key) is not None:
                 ctx.error(key, f"{key} needs a model that takes an actuator (lumped); this one is {kind.tag}")
     if not kind.simulates and spec.analyses.simulate is not None:
-        ctx.error("analyses.simulate", f"a {kind.tag} model is not simulated; it supports modal and reduce")
+        if kind.tag in ("state_space", "second_order"):
+            ctx.error("analyses.simulate", f"a {kind.tag} model is not simulated; it supports modal and reduce")
+        # other kinds that are not simulated say what they support in their own check
     _check_name(spec, ctx)
     _check_analyses(spec, ctx, base_dir)
     _check_reduce(spec, ctx)
@@ -322,6 +324,11 @@ def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None
             ctx.error("analyses.tune.integral_overshoot", f"give an increasing window of overshoots, got [{low:g}, {high:g}]")
     if analyses.torque_speed is not None and (spec.actuator is None or spec.actuator.type == "force_source"):
         ctx.error("analyses.torque_speed", "a torque-speed characteristic needs a motor actuator (dc_motor, bldc or synchronous)")
+    if analyses.contact_geometry is not None and spec.model.type != "rail_contact":
+        ctx.error("analyses.contact_geometry", f"contact geometry is of a wheel/rail pair (model type rail_contact), not of "
+                                               f"a {spec.model.type} model")
+    if spec.contact is not None and spec.model.type != "rail_contact":
+        ctx.error("contact", f"a contact section belongs to a rail_contact model, not to a {spec.model.type} model")
     if analyses.kinematics is not None and spec.model.type != "stewart":
         ctx.error("analyses.kinematics", f"kinematics is of a Stewart platform (model type stewart), not of a {spec.model.type} model")
     runs = analyses.simulate

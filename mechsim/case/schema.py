@@ -580,10 +580,146 @@ class StewartModelSpec:
     linearization: LinearizationSpec = spec("Linearisation for modal analysis and reduction.",
                                             default_factory=LinearizationSpec)
 
+# --------------------------------------------------------------------------- wheel/rail contact geometry
+@dataclass(frozen=True, kw_only=True)
+class RailProfileFileSpec:
+    """A wheel or rail profile read from a point file: SIMPACK's point format (.prw wheel, .prr
+    rail) or a CSV/DAT table of lateral and vertical coordinates, one point per line."""
+
+    __example__ = "{file: data/rail/MBench_S1002_v3.prw}"
+
+    file: str = spec("Profile file, relative to the case file.")
+    format: Literal["auto", "simpack", "table"] = spec(
+        "simpack: the SIMPACK point format (its spline block's shift, bound, mirror and unit keys applied); table: "
+        "two numeric columns; auto: simpack for .prw and .prr, table otherwise.", default="auto")
+    columns: tuple[str, str] = spec("Table: the lateral and vertical columns, by header name or 0-based index.",
+                                    default=("0", "1"))
+    length_unit: Literal["mm", "m", "cm", "um", "in"] = spec("Table: unit of the coordinates.", default="mm")
+    y_axis: Literal["outward", "inward"] = spec("Table: direction of the file's lateral axis (outward: towards the "
+                                                "field side; a wheel's flange at negative y).", default="outward")
+    z_axis: Literal["down", "up"] = spec("Table: direction of the file's vertical axis (the EN 15302 / UIC 519 "
+                                         "tables: up).", default="down")
+    inclination: str = spec("Rail only: the cant already drawn into the data, as a slope ('1/40', '1:40' or 0.025); "
+                            "the track turns the rail by the difference to its own inclination.", default="0")
+    smoothing: float = spec("Cut-off wavelength of the smoothing spline (features shorter than this are halved or "
+                            "more; 0 interpolates the points) [m].", dimension="length", default=0.0, minimum=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RailContactModelSpec:
+    """A wheelset on a track for contact geometry alone (no dynamics): the wheel and rail profiles,
+    both sides alike, placed by gauge, rail inclination and flange-back spacing. A case that gives
+    a rolling-radius-difference table in ``contact.delta_r_table`` leaves out the profiles."""
+
+    __example__ = "{type: rail_contact, wheel: S1002, rail: UIC60, inclination: 1/40}"
+
+    type: Literal["rail_contact"] = spec("Model kind.")
+    wheel: str | RailProfileFileSpec | None = spec(
+        "Wheel profile: the built-in S1002 (EN 13715), or a profile file.", default=None,
+        default_doc="required unless contact.delta_r_table is given")
+    rail: str | RailProfileFileSpec | None = spec(
+        "Rail profile: the built-in UIC60 (60E1, EN 13674-1; also written 60E1), or a profile file.", default=None,
+        default_doc="required unless contact.delta_r_table is given")
+    inclination: str | None = spec("Rail inclination towards the track centre as a slope: '1/40', '1:40', 0.025, "
+                                   "or 0 for upright rails.", default=None,
+                                   default_doc="required with profiles (unless every analyses.contact_geometry entry "
+                                               "gives its own)")
+    gauge: float = spec("Track gauge between the gauge points [m].", dimension="length", default=1.435,
+                        minimum=1.0, maximum=2.0, exclusive=True)
+    gauge_height: float = spec("Depth of the gauge point below the top of the rail [m].", dimension="length",
+                               default=0.014, minimum=0.0, maximum=0.05)
+    rail_origin: float | None = spec("Instead of the gauge: the rail profile's origin at this distance from the "
+                                     "track centre, at the top-of-rail height (profiles in a frame of their own, as "
+                                     "the EN 15302 benchmark's) [m].", dimension="length", default=None, minimum=0.0,
+                                     exclusive=True)
+    flange_back_spacing: float = spec("Distance between the backs of the two flanges [m].", dimension="length",
+                                      default=1.360, minimum=1.0, maximum=2.0, exclusive=True)
+    flange_back_position: float = spec("Lateral coordinate of the flange back in the wheel profile (S1002: 70 mm "
+                                       "inside the tape circle) [m].", dimension="length", default=-0.070)
+    nominal_radius: float = spec("Nominal rolling radius r0 of both wheels at the tape circle [m].",
+                                 dimension="length", default=0.46, minimum=0.2, maximum=0.8, exclusive=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DeltaRColumnsSpec:
+    """Which columns of a rolling-radius-difference table hold y and delta r."""
+
+    y: str = spec("Lateral displacement of the wheelset (to the left): header name or 0-based index.", default="y")
+    delta_r: str = spec("Rolling-radius difference r_left - r_right: header name or 0-based index.", default="delta_r")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContactSpec:
+    """Contact geometry given as data instead of computed from profiles."""
+
+    __example__ = "{delta_r_table: data/rail/en15302_E1_delta_r.csv, columns: {y: y_mm, delta_r: delta_r_mm}}"
+
+    delta_r_table: str = spec("Rolling-radius-difference table delta r(y) (CSV/DAT, comment lines #, % or !), "
+                              "relative to the case file; straight lines between its rows.")
+    columns: DeltaRColumnsSpec = spec("The table's columns.", default_factory=DeltaRColumnsSpec)
+    length_unit: Literal["mm", "m"] = spec("Unit of y and delta r in the file.", default="mm")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConicityReferenceColumnsSpec:
+    """Which columns of a reference conicity table hold what (header names or 0-based indices)."""
+
+    amplitude: str = spec("Amplitude A.", default="0")
+    tan_gamma_e: str = spec("Reference equivalent conicity.", default="1")
+    upper: str | None = spec("Upper limit of the tolerance band (null: no band).", default="2")
+    lower: str | None = spec("Lower limit of the tolerance band (null: no band).", default="3")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConicityReferenceSpec:
+    """Someone else's equivalent conicity vs amplitude (e.g. the EN 15302 benchmark with its
+    tolerance band), compared at its own amplitudes."""
+
+    __example__ = "{file: data/rail/en15302_ben_E1.dat}"
+
+    file: str = spec("Reference table (whitespace or comma separated), relative to the case file.")
+    columns: ConicityReferenceColumnsSpec = spec("The table's columns.", default_factory=ConicityReferenceColumnsSpec)
+    amplitude_unit: Literal["mm", "m"] = spec("Unit of the amplitudes in the file.", default="mm")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContactGeometrySpec:
+    """Wheel/rail contact geometry of the case's wheelset: rolling-radius difference, contact
+    angles, roll coefficient and contact points vs lateral displacement (rigid contact, yaw-free
+    wheelset), equivalent conicity vs amplitude (EN 15302) and Klingel's wavelength."""
+
+    __example__ = "{name: inclination_1_40, inclination: 1/40, amplitudes: [1 mm, 2 mm, 3 mm]}"
+
+    name: str | None = spec("Entry name (tables and report).", default=None,
+                            default_doc="contact (one entry), contact1, contact2, ... (a list)")
+    inclination: str | None = spec("Profiles: rail inclination of this entry, replacing model.inclination.",
+                                   default=None, default_doc="model.inclination")
+    gauge: float | None = spec("Profiles: track gauge of this entry, replacing model.gauge [m].", dimension="length",
+                               default=None, minimum=1.0, maximum=2.0, exclusive=True, default_doc="model.gauge")
+    lateral_range: tuple[float, float] = spec("Profiles: lateral displacements tabulated, [least, greatest] [m].",
+                                              dimension="length", default=(-0.010, 0.010))
+    lateral_step: float = spec("Profiles: step of the tabulated lateral displacements (jumps of the contact point are "
+                               "refined to 0.1 um) [m].", dimension="length", default=1.0e-4, minimum=0.0,
+                               exclusive=True)
+    roll: Literal["solved", "level"] = spec("Profiles: wheelset roll solved for rigid contact on both wheels, or held "
+                                            "level (the EN 15302 Annex E tables were computed level).", default="solved")
+    contact_points_at: tuple[float, ...] = spec("Profiles: lateral displacements whose contact points are listed and "
+                                                "drawn [m].", dimension="length",
+                                                default=(0.0, 0.002, 0.004, 0.006, 0.008))
+    amplitudes: tuple[float, ...] | None = spec("Amplitudes A (half the peak-to-peak lateral motion) of the equivalent "
+                                                "conicity [m].", dimension="length", default=None, minimum=0.0,
+                                                exclusive=True, default_doc="0.5 mm to 6 mm in 0.5 mm steps")
+    method: Literal["klingel", "harmonic"] = spec(
+        "klingel: EN 15302 Annex B (the wavelength of the non-linear kinematic motion); harmonic: the first harmonic "
+        "of delta r over a cycle (describing function).", default="klingel")
+    reference: ConicityReferenceSpec | None = spec("Reference conicity with its tolerance band, compared at its "
+                                                   "amplitudes.", default=None)
+
 
 # the built-in model kinds (the key reference documents them); mechsim.models.register adds kinds
 # to this union at run time (mechsim.case.registry)
-ModelSpec = LumpedModelSpec | StateSpaceModelSpec | SecondOrderModelSpec | MultibodyModelSpec | StewartModelSpec
+ModelSpec = (LumpedModelSpec | StateSpaceModelSpec | SecondOrderModelSpec | MultibodyModelSpec | StewartModelSpec
+             | RailContactModelSpec)
 
 
 # --------------------------------------------------------------------------- actuators
@@ -977,6 +1113,8 @@ class AnalysesSpec:
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
     identify: IdentifySpec | None = spec("Physical parameters from the measurement (`mechsim identify`).", default=None)
     kinematics: KinematicsSpec | None = spec("Stewart platform kinematics.", default=None)
+    contact_geometry: ContactGeometrySpec | tuple[ContactGeometrySpec, ...] | None = spec(
+        "Wheel/rail contact geometry and equivalent conicity (`mechsim rail-contact`).", default=None)
 
 
 # --------------------------------------------------------------------------- measurement
@@ -1222,3 +1360,4 @@ class CaseSpec:
     analyses: AnalysesSpec = spec("Analyses run by `mechsim run`.", default_factory=AnalysesSpec)
     measurement: MeasurementSpec | None = spec("Measured data compared with a simulation run.", default=None)
     acceptance: dict[str, AcceptanceSpec] = spec("Compared signal name -> pass/fail limits.", default_factory=dict)
+    contact: ContactSpec | None = spec("Wheel/rail contact data (a rail_contact model without profiles).", default=None)

@@ -29,6 +29,7 @@ COMMANDS = {
     "identify": "mechsim.cli.identify:identify",
     "kinematics": "mechsim.cli.kinematics:kinematics",
     "modal": "mechsim.cli.modal:modal",
+    "rail-contact": "mechsim.cli.rail_contact:rail_contact",
     "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
     "simulate": "mechsim.cli.simulate:simulate",
@@ -45,6 +46,7 @@ Examples:
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
   mechsim kinematics cases/stewart_dietmaier.yaml --all
+  mechsim rail-contact cases/rail_contact_s1002_uic60.yaml --json
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
   mechsim identify cases/emps_identify.yaml -o output/emps_identified.yaml
   mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600
