@@ -570,6 +570,9 @@ def summary(case_result: CaseResult) -> dict:
     tuning = case_result.tune
     if tuning is not None:
         failures += [f"tuning requirement not met: {f}" for f in tuning.unmet]
+    contact = case_result.results.get("contact_geometry")
+    if contact is not None:
+        failures += contact.failures()
     document["failures"] = failures
     document["status"] = "failed" if failures else "passed"
     if case_result.failed:

@@ -572,6 +572,22 @@ class ContactGeometryResult:
     def wavelength_3mm(self) -> float:
         return float(self.standard.wavelengths[0])
 
+    def rows_at(self, step: float = 1.0e-3) -> list[dict]:
+        """The tabulated rows whose y is a multiple of ``step`` (m), for a short table: y, delta r
+        and, from profiles, the contact angles and the roll coefficient (SI)."""
+        k = np.round(self.y / step)
+        picked = np.flatnonzero(np.abs(self.y - k * step) < 1e-9)
+        _, first = np.unique(k[picked], return_index=True)  # one row per y (a jump has two 0.1 um apart)
+        rows = []
+        for i in picked[first]:
+            row = {"y": float(self.y[i]), "delta_r": float(self.delta_r[i])}
+            if not self.from_table:
+                row.update(contact_angle_left=float(self.contact_angle[0, i]),
+                           contact_angle_right=float(self.contact_angle[1, i]),
+                           roll_coefficient=float(self.roll_coefficient[i]))
+            rows.append(row)
+        return rows
+
     def document(self, case_name: str) -> dict:
         """What ``mechsim rail-contact --json`` prints: exactly case, conicity, delta_r, contact_points."""
         return {"case": case_name,
@@ -620,6 +636,15 @@ class ContactGeometrySet:
 
     def to_dict(self) -> dict:
         return {name: r.to_dict() for name, r in self.entries.items()}
+
+    def failures(self) -> list[str]:
+        """A reference tolerance band missed is a failed check (``mechsim run`` exits 1)."""
+        out = []
+        for name, r in self.entries.items():
+            if r.reference is not None and r.reference.outside_amplitudes.size:
+                out.append(f"contact geometry {name}: tan(gamma_e) outside the tolerance band of {r.reference.file} at "
+                           + ", ".join(f"{a * 1e3:g}" for a in r.reference.outside_amplitudes) + " mm")
+        return out
 
     def tables(self) -> dict:
         """Result tables for ``write_outputs``: per entry the contact table vs y, the conicity,

@@ -291,6 +291,19 @@ def summary_items(case_result) -> list[dict]:
         item("torque-speed", "Torque-speed characteristic",
              [("supply voltages", ", ".join(f"{f.num(v)} V" for v in curves.voltages)),
               ("motor models", ", ".join(m.replace("_", " ") for m in curves.speed_by_model))])
+    contact = results.get("contact_geometry")
+    if contact is not None:
+        rows = []
+        for name, r in contact.entries.items():
+            text = (f"tan γe {f.num(r.tan_gamma_e_3mm, 4)} at 3 mm amplitude, Klingel wavelength "
+                    f"{f.num(r.wavelength_3mm, 4)} m")
+            if r.reference is not None and r.reference.inside is not None:
+                outside = r.reference.outside_amplitudes
+                text += (f"; inside the reference band at all {int(r.reference.evaluated.sum())} amplitudes compared"
+                         if not outside.size else f"; OUTSIDE the reference band at {outside.size} of "
+                         f"{int(r.reference.evaluated.sum())} amplitudes")
+            rows.append((name, text))
+        item("contact-geometry", "Wheel/rail contact geometry", rows)
     comparison = results.get("compare")
     if comparison is not None:
         rows = [(f"{s.name} [{s.unit}]", f"relative error {f.percent(s.metrics['relative_error'], 4)} %, RMSE {f.num(s.metrics['rmse'], 4)}, "
@@ -338,6 +351,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         figures=figures,
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
+        contact_geometry=case_result.results.get("contact_geometry"),
         failed=case_result.failed,
     )
 
@@ -402,6 +416,13 @@ def build_figures(case_result) -> dict[str, list[str]]:
 
         for name, figure in identification_figures(identification).items():
             add(name, figure)
+    contact = results.get("contact_geometry")
+    if contact is not None:
+        from .rail_contact_figures import contact_geometry_figures
+
+        for entry, result in contact.entries.items():
+            for name, figure in contact_geometry_figures(result).items():
+                add(f"contact_{entry}_{name}", figure)
     reductions = results.get("reduce")
     if reductions is not None:
         # one figure of each kind for all reductions of the model: they share the full model, and
