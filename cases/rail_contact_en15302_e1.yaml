@@ -4,8 +4,8 @@
 name: rail_contact_en15302_e1
 description: >-
   EN 15302 benchmark E1: the rolling-radius difference of Annex E (wheel A on rail A, both sides,
-  level wheelset) as the standard tabulates it, y -6.8 .. 6.8 mm in 0.1 mm steps; equivalent
-  conicity by Annex B at the reference's amplitudes 1.0 .. 7.0 mm, compared with the reference
+  level wheelset) as the standard tabulates it, y from -6.8 to 6.8 mm in steps of 0.1 mm; equivalent
+  conicity by Annex B at the reference's amplitudes from 1.0 to 7.5 mm, compared with the reference
   tan(gamma_e) and its band +-min(0.05, 0.5 tan(gamma_e)). Data: cases/data/README.md.
 model:
   type: rail_contact

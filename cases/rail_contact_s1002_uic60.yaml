@@ -3,10 +3,10 @@
 # inclinations. Run with `mechsim rail-contact cases/rail_contact_s1002_uic60.yaml` or `mechsim run`.
 name: rail_contact_s1002_uic60
 description: >-
-  S1002 on UIC60 at rail inclination 1:40 and 1:20, gauge 1435 mm, flange-back spacing 1360 mm,
-  nominal rolling radius 460 mm; rigid contact of a yaw-free wheelset with its roll solved, lateral
-  displacement -10 .. 10 mm; equivalent conicity by EN 15302 Annex B (Klingel wavelength of the
-  non-linear kinematic motion).
+  S1002 on UIC60 at rail inclination 1:40 and 1:20, gauge 1435 mm, flange back spacing 1360 mm,
+  nominal rolling radius 460 mm; rigid contact of a wheelset without yaw with its roll solved, lateral
+  displacement from -10 to 10 mm; equivalent conicity by EN 15302 Annex B (Klingel wavelength of the
+  nonlinear kinematic motion).
 model:
   type: rail_contact
   wheel: S1002
