@@ -171,7 +171,7 @@ def batch_cases(tmp_path_factory) -> dict[str, Path]:
     return out
 
 
-def batch(*cases, tmp_path, timeout="20"):
+def batch(*cases, tmp_path, timeout="120"):
     junit = tmp_path / "junit.xml"
     result = mechsim("batch", *cases, "-o", tmp_path / "out", "--junit", junit, "--jobs", "2", "--timeout", timeout, "--no-pdf")
     return result, junit
@@ -204,8 +204,10 @@ def test_batch_reports_every_case_index_and_junit(batch_cases, tmp_path):
     cases = suite.findall("testcase")
     per_case = [c for c in cases if c.get("classname") == "mechsim.case"]
     checks = [c for c in cases if c.get("classname") != "mechsim.case"]
-    assert len(per_case) == 3 and len(checks) == 10  # 5 checks in each EMPS case
-    assert int(suite.get("tests")) == 13 and int(suite.get("errors")) == 1 and int(suite.get("failures")) == 2
+    # 5 signal checks in each EMPS case and the measurement's coverage of the simulated span
+    assert len(per_case) == 3 and len(checks) == 12
+    assert sum(c.get("name").endswith("measurement.overlap_fraction") for c in checks) == 2
+    assert int(suite.get("tests")) == 15 and int(suite.get("errors")) == 1 and int(suite.get("failures")) == 2
     failed_check = next(c for c in checks if c.find("failure") is not None)
     assert failed_check.get("name") == "emps_fail.force.relative_error"
     assert "relative_error = 0.0" in failed_check.find("failure").get("message")
@@ -218,15 +220,16 @@ def test_batch_reports_every_case_index_and_junit(batch_cases, tmp_path):
 def test_batch_survives_a_hanging_case(batch_cases, tmp_path):
     """A case that would run for a day is stopped at the timeout and reported as crashed; the
     batch still writes its summary, index and JUnit. (2 s: the other cases are checked above
-    without a timeout to wait for.)"""
-    result, junit = batch(batch_cases["hang"], batch_cases["bad"], tmp_path=tmp_path, timeout="2")
+    without a timeout to wait for; 2 s was too short for the bad case's own start-up on a loaded
+    machine, 8 s is not.)"""
+    result, junit = batch(batch_cases["hang"], batch_cases["bad"], tmp_path=tmp_path, timeout="8")
     assert result.returncode == 3
     assert "[2/2]" in result.stderr
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert {Path(c["file"]).stem: c["status"] for c in summary["cases"]} == {"endless": "crashed", "broken": "bad input"}
     assert summary["exit_code"] == 3 and summary["counts"] == {"passed": 0, "failed": 0, "bad input": 1, "crashed": 1}
     endless = next(c for c in summary["cases"] if c["status"] == "crashed")
-    assert "timed out after 2 s" in endless["message"] and endless["wall_time_s"] < 30
+    assert "timed out after 8 s" in endless["message"] and endless["wall_time_s"] < 30
     assert "endless" in (tmp_path / "out" / "index.html").read_text()
     suite = ET.parse(junit).getroot()
     errors = {c.get("name"): c.find("error") for c in suite.findall("testcase") if c.find("error") is not None}

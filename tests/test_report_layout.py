@@ -68,6 +68,9 @@ def test_the_check_sees_a_table_too_wide_and_a_figure_too_tall():
     assert boxes_outside(layout_pdf(page.format(fits))) == []
 
 
+FIGURELESS = {"stewart_dietmaier"}  # mechsim kinematics --all: 40 forward solutions, a table
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("stem", STEMS)
 def test_pdf_report_has_every_figure_and_nothing_past_the_content_area(stem, bundled_report):
@@ -77,7 +80,10 @@ def test_pdf_report_has_every_figure_and_nothing_past_the_content_area(stem, bun
     document = layout_pdf(html)
     outside = boxes_outside(document)
     assert not outside, f"{stem}: {len(outside)} box(es) past the content area:\n" + "\n".join(outside[:15])
-    assert figure_images(document) == sum(len(v) for v in figures.values()) > 0
+    expected = sum(len(v) for v in figures.values())
+    assert figure_images(document) == expected
+    # every report draws figures except a kinematics-only case (its results are tables)
+    assert expected > 0 or stem in FIGURELESS, f"{stem}: a report without figures"
     assert len(document.pages) >= 2
 
 
