@@ -102,24 +102,11 @@ class System(Protocol):
         modes (one row per instant) -- what a simulation result shows of this system."""
 
 
-@dataclass(frozen=True, eq=False)
-class SmoothSystem(ABC):
-    """Base of smooth (mode-free) systems: subclasses give ``states``, ``inputs``, ``outputs``,
-    ``rhs`` and ``output``; linearisation is by central differences unless overridden."""
+class ModeFree:
+    """The element-mode part of the System protocol for a system without mode elements (smooth
+    systems, multibody DAEs): no modes, no guards, nothing to settle."""
 
-    states = ()
-    inputs = ()
-    outputs = ()
     elements = ()
-    rigid_body_modes = None
-
-    @abstractmethod
-    def rhs(self, t, x, u, modes=()):
-        """The state derivative."""
-
-    @abstractmethod
-    def output(self, t, x, u, modes=()):
-        """The outputs."""
 
     def initial_modes(self, x, u):
         return np.zeros(0, dtype=np.int64)
@@ -129,6 +116,25 @@ class SmoothSystem(ABC):
 
     def settle(self, x, u, modes, crossed, keep_held=()):
         return np.asarray(modes, dtype=np.int64), np.asarray(x, dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class SmoothSystem(ModeFree, ABC):
+    """Base of smooth (mode-free) systems: subclasses give ``states``, ``inputs``, ``outputs``,
+    ``rhs`` and ``output``; linearisation is by central differences unless overridden."""
+
+    states = ()
+    inputs = ()
+    outputs = ()
+    rigid_body_modes = None
+
+    @abstractmethod
+    def rhs(self, t, x, u, modes=()):
+        """The state derivative."""
+
+    @abstractmethod
+    def output(self, t, x, u, modes=()):
+        """The outputs."""
 
     def rest_state(self) -> np.ndarray:
         return np.zeros(len(self.states))

@@ -51,6 +51,7 @@ import numpy as np
 
 from ..errors import AnalysisError, ModelError
 from .protocol import MultibodyDAE, _advance, _record_every, _refuse
+from ..models.system import ModeFree
 from .system import State
 
 
@@ -102,7 +103,7 @@ class StrokePieces:
 
 
 @dataclass(frozen=True, eq=False)
-class DrivenStewart:
+class DrivenStewart(ModeFree):
     """The System of a Stewart platform with a drive train in every leg (see the module docstring).
 
     Parameters
@@ -124,7 +125,6 @@ class DrivenStewart:
     controller: object
     strokes: tuple | None = None
 
-    elements = ()
     rigid_body_modes = None
 
     # ------------------------------------------------------------------ structure
@@ -176,15 +176,6 @@ class DrivenStewart:
 
     def output(self, t, x, u, modes=()):
         return np.zeros(0)
-
-    def initial_modes(self, x, u):
-        return np.zeros(0, dtype=np.int64)
-
-    def guard_excess(self, x, u, modes):
-        return np.zeros(0)
-
-    def settle(self, x, u, modes, crossed, keep_held=()):
-        return np.asarray(modes, dtype=np.int64), np.asarray(x, dtype=float)
 
     def linearize(self, x0=None, u0=None):
         raise AnalysisError(f"{self.name}: a platform on drive trains has no stiffness of its own (the drives hold it "

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import AnalysisError, ModelError
-from ..models.system import SignalInfo
+from ..models.system import ModeFree, SignalInfo
 from .elements import JointForce
 from .results import MultibodyResult, Signal, build_result
 from .system import MultibodySystem
@@ -48,7 +48,7 @@ UNSTABLE = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
-class MultibodyDAE:
+class MultibodyDAE(ModeFree):
     """The System of a multibody model.
 
     Parameters
@@ -71,7 +71,6 @@ class MultibodyDAE:
     independent: tuple[str, ...] | None = None
     linear_system: MultibodySystem | None = None
 
-    elements = ()
     rigid_body_modes = None  # counted by modal analysis from the spectrum (leg spins, free bodies)
 
     # ------------------------------------------------------------------ the assembled model
@@ -136,15 +135,6 @@ class MultibodyDAE:
         a, lam = self.model.solve_accelerations(q, v, float(t), self._inputs(u))
         result = self._result_at(np.array([float(t)]), q[None], v[None], a[None], lam[None], self._inputs(u))
         return np.array([result[s.name][0] for s in self.outputs])
-
-    def initial_modes(self, x, u):
-        return np.zeros(0, dtype=np.int64)
-
-    def guard_excess(self, x, u, modes):
-        return np.zeros(0)
-
-    def settle(self, x, u, modes, crossed, keep_held=()):
-        return np.asarray(modes, dtype=np.int64), np.asarray(x, dtype=float)
 
     def _inputs(self, u):
         count = len(self.model.input_names)
