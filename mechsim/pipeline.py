@@ -288,6 +288,9 @@ def control_setup(case: Case, system: System):
 
     if case.spec.control is None or case.spec.actuator is None:
         raise CaseError([case.problem("analyses", "frequency analysis and tuning need actuator and control sections")])
+    if case.model.type != "lumped":  # the Stewart platform's leg drives: coupled through the multibody model
+        raise CaseError([case.problem("analyses", f"the loops of a {case.model.type} model's drives are not analysed yet "
+                                                  "(frequency analysis and tuning work on lumped drive trains)")])
     from .control.cascade import build_controller
 
     plant = _actuated_plant(case, system)

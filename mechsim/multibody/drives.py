@@ -188,7 +188,13 @@ class DrivenStewart:
 
     def linearize(self, x0=None, u0=None):
         raise AnalysisError(f"{self.name}: a platform on drive trains has no stiffness of its own (the drives hold it "
-                            "through their controllers); give legs.stiffness and no actuators for modal analysis")
+                            "through their controllers); give legs.stiffness and no actuators for modal analysis "
+                            "and reduction")
+
+    @property
+    def linear(self):
+        """No linear model (what reduction reads): :meth:`linearize`'s error."""
+        return self.linearize()
 
     # ------------------------------------------------------------------ signals
     @functools.cached_property

@@ -158,6 +158,11 @@ class MultibodyDAE:
         """The :class:`~mechsim.multibody.linearize.Linearisation` of :meth:`linearize`."""
         from .linearize import linearize
 
+        if self.platform is not None and self.platform.leg_stiffness is None and self.linear_system is None:
+            raise AnalysisError(
+                f"{self.name}: rigid legs following prescribed strokes leave the platform no degree of freedom (the "
+                "degrees of freedom left are the legs' spins about their own axes, without stiffness); give "
+                "legs.stiffness for modal analysis and reduction")
         system = self.linear_system or self.system
         model = self.model if system is self.system else system.assemble()
         lin = linearize(model, equilibrium=self.linearize_about == "equilibrium", independent=self.independent)

@@ -330,6 +330,21 @@ def test_modal_reduction_of_the_compliant_platform_keeps_its_static_gain():
     assert reduced.order == 6 and abs(reduced.dc_gain_error) < 1e-10 and reduced.hinf_error > 0
 
 
+@pytest.mark.parametrize("stem, args, code, fragment", [
+    # rigid legs on prescribed strokes: the only freedoms left are the legs' spins (no stiffness)
+    ("stewart_platform", ("modal",), 3, "rigid legs following prescribed strokes leave the platform no degree of freedom"),
+    ("stewart_bldc", ("modal",), 3, "a platform on drive trains has no stiffness of its own"),
+    ("stewart_bldc", ("reduce", "--method", "modal", "--order", "2"), 3, "a platform on drive trains has no stiffness"),
+    ("stewart_bldc", ("frequency",), 2, "the loops of a stewart model's drives are not analysed yet"),
+    ("stewart_bldc", ("tune",), 2, "the loops of a stewart model's drives are not analysed yet"),
+])
+def test_linear_analyses_the_platform_cannot_have_are_refused_by_the_commands(cli, stem, args, code, fragment):
+    # the commands add the analysis the case does not list (the case's own checks see only its sections)
+    result = cli(args[0], CASES / f"{stem}.yaml", *args[1:])
+    assert result.exit_code == code, result.output
+    assert fragment in result.stderr and "internal error" not in result.stderr and "Traceback" not in result.stderr
+
+
 def test_hht_settings_on_a_lumped_case_are_refused(cli, write_case):
     text = """\
 model:
