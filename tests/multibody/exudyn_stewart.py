@@ -19,20 +19,25 @@ import numpy as np
 def build(platform, amplitudes, *, frequency=1 / (2 * math.pi), step=1e-3, end_time=10.0, spectral_radius=0.8,
           tolerance=1e-10):
     """(SystemContainer, mbs, simulation settings, sensors) of the platform with leg strokes
-    ``amplitudes[i] * sin(2 pi frequency t)``."""
+    ``amplitudes[i] * sin(2 pi frequency t)``; with compliant legs (``platform.leg_stiffness``)
+    ``amplitudes`` are the constant stroke offsets the leg springs pull towards."""
     import exudyn as exu
-    from exudyn.utilities import (MarkerBodyPosition, ObjectConnectorDistance, ObjectGround, RigidBodyInertia,
-                                   SensorBody, SensorObject)
+    from exudyn.utilities import (MarkerBodyPosition, ObjectConnectorDistance, ObjectConnectorSpringDamper, ObjectGround,
+                                   RigidBodyInertia, SensorBody, SensorObject)
 
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     ground = mbs.AddObject(ObjectGround())
-    from mechsim.models.trajectory import Sine
+    from mechsim.models.trajectory import Constant, Sine
     from mechsim.multibody.results import angular_velocities
 
     # bodies and joints as mechsim describes them; the consistent initial velocities from
     # mechsim's projection (Exudyn starts from the velocities it is given)
-    system = platform.system(tuple(Sine(a, frequency) for a in amplitudes))
+    compliant = platform.leg_stiffness is not None
+    if compliant:
+        system = platform.system(tuple(Constant(a) for a in amplitudes))
+    else:
+        system = platform.system(tuple(Sine(a, frequency) for a in amplitudes))
     initial = system.assemble().initial
     gravity = list(system.gravity)
     bodies = {}
@@ -69,8 +74,15 @@ def build(platform, amplitudes, *, frequency=1 / (2 * math.pi), step=1e-3, end_t
             m0 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=pair[0], localPosition=list(base - np.array(lower.position))))
             m1 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=pair[1], localPosition=list(top - np.array(upper.position))))
             length = float(np.linalg.norm(top - base))
-            distance = mbs.AddObject(ObjectConnectorDistance(markerNumbers=[m0, m1], distance=length))
-            drives.append((distance, length, float(amplitudes[leg])))
+            if compliant:
+                # the leg spring along the prismatic coordinate: the two points stay on the leg axis, so
+                # their distance is the initial length plus the stroke
+                distance = mbs.AddObject(ObjectConnectorSpringDamper(
+                    markerNumbers=[m0, m1], referenceLength=length + float(amplitudes[leg]),
+                    stiffness=platform.leg_stiffness, damping=platform.leg_damping))
+            else:
+                distance = mbs.AddObject(ObjectConnectorDistance(markerNumbers=[m0, m1], distance=length))
+                drives.append((distance, length, float(amplitudes[leg])))
             sensors[f"{joint.name}:drive"] = mbs.AddSensor(SensorObject(objectNumber=distance, storeInternal=True,
                                                                         outputVariableType=exu.OutputVariableType.Force))
         else:
@@ -82,6 +94,8 @@ def build(platform, amplitudes, *, frequency=1 / (2 * math.pi), step=1e-3, end_t
                                                                 outputVariableType=exu.OutputVariableType.Position))
     sensors["platform:rotation"] = mbs.AddSensor(SensorBody(bodyNumber=bodies["platform"], storeInternal=True,
                                                                 outputVariableType=exu.OutputVariableType.RotationMatrix))
+    sensors["platform:angular_velocity"] = mbs.AddSensor(SensorBody(
+        bodyNumber=bodies["platform"], storeInternal=True, outputVariableType=exu.OutputVariableType.AngularVelocity))
 
     def prestep(mbs, t):
         for number, length, amplitude in drives:

@@ -224,3 +224,47 @@ def _state_with_velocity(model, driven):
     v = driven.initial.v.copy()
     a, lam = model.solve_accelerations(q, v, 0.0, np.zeros(len(model.input_names)))
     return State(0.0, q, v, a, lam)
+
+
+def _against_exudyn(platform, offsets, step, end_time):
+    """Largest differences mechsim - Exudyn, relative to each signal's peak, of the compliant platform."""
+    from . import exudyn_stewart
+
+    et, eout = exudyn_stewart.run(platform, offsets, step=step, end_time=end_time, spectral_radius=0.9 / 1.1)
+    r = platform.signals(simulate(platform.system(tuple(Constant(c) for c in offsets)).assemble(), end_time, step=step,
+                                  alpha=-0.1))
+    np.testing.assert_allclose(et, r.time, atol=1e-12)
+    pos = np.column_stack([r[f"platform:{a}"] for a in "xyz"])
+    rot = np.array([matrix_from_xyz(a) for a in np.column_stack([r[f"platform:r{a}"] for a in "xyz"])])
+    omega = np.column_stack([r[f"platform:w{a}"] for a in "xyz"])
+    out = {"position": np.max(np.abs(eout["platform:position"] - pos)) / np.max(np.abs(pos - pos[0])),
+           "rotation": np.max(np.abs(eout["platform:rotation"].reshape(-1, 3, 3) - rot)) / np.max(np.abs(rot - rot[0])),
+           "angular velocity": np.max(np.abs(eout["platform:angular_velocity"] - omega)) / np.max(np.abs(omega))}
+    for joint in ("upper1", "upper4", "lower2", "lower6"):
+        mine = np.column_stack([r[f"{joint}:F{a}"] for a in "xyz"])
+        out[joint] = np.max(np.abs(-eout[joint] - mine)) / np.max(np.abs(mine))  # Exudyn's acts on the first body
+    tops = pos[:, None, :] + np.einsum("kij,lj->kli", rot, platform.geometry.platform)
+    for leg in (1, 5):
+        axis = tops[:, leg - 1] - platform.geometry.base[leg - 1]
+        axis /= np.linalg.norm(axis, axis=1)[:, None]
+        # Exudyn's spring-damper force vector along the leg: tension positive, as mechsim's leg force
+        theirs = np.einsum("ki,ki->k", eout[f"leg{leg}:drive"], axis)
+        out[f"leg{leg}:force"] = np.max(np.abs(theirs - r[f"leg{leg}:force"])) / np.max(np.abs(r[f"leg{leg}:force"]))
+    return out
+
+
+@pytest.mark.slow
+def test_compliant_platform_in_motion_matches_exudyn():
+    # a dynamic trajectory (the prescribed-stroke platform's pose is kinematics alone): compliant
+    # legs (2e4 N/m, 20 N s/m) pull towards stroke offsets of a tenth of Table 2's amplitudes; the
+    # platform swings to that pose through 3-D vibrations (tilts of 0.1 rad, modes of 20..70 Hz).
+    # Exudyn (generalized-alpha) and mechsim (HHT) are different second-order methods: their
+    # difference falls 4x per halved step; at 0.125 ms it is within 1e-4 of each signal's peak
+    pytest.importorskip("exudyn", reason="exudyn (the test extra) is not installed: no independent-engine check")
+    platform = seed_platform(leg_stiffness=2.0e4, leg_damping=20.0)
+    offsets = tuple(0.1 * a for a in (0.02, -0.06, 0.02, -0.02, 0.08, -0.02))
+    coarse = _against_exudyn(platform, offsets, 2.5e-4, 0.3)
+    fine = _against_exudyn(platform, offsets, 1.25e-4, 0.3)
+    for name, value in fine.items():
+        assert value <= 1e-4, f"{name}: {value:.2e} of its peak"
+        assert coarse[name] / value >= 3.0, f"{name}: {coarse[name]:.2e} -> {value:.2e} (second order: 4)"
