@@ -6,13 +6,19 @@ description: |
   The seed's platform driven by its Table 2: leg strokes 0.02, -0.06, 0.02, -0.02, 0.08,
   -0.02 m times sin(t) (1/(2 pi) Hz), for 12.5 s (two periods of 2 pi s).
   From the seed (legible): Y up, gravity along -Y; base joint circle radius 0.27 (printed
-  "0.27 cm"; taken as m); platform mass 1.79 kg (printed "1.79 g"); the platform's joint angle
-  alpha_2 = 70.5 deg; legs are uniform cylinders with the centre of mass at their middle,
-  spherical joints at both ends, prismatic joints between lower and upper legs; at rest the
-  upper joints carry the platform weight / 6 = 2.9 N vertically.
+  "0.27 cm"; taken as m); platform mass 1.79 kg (printed "1.79 g"); one platform joint angle,
+  70.5 deg (the seed's alpha_2; the other five angles and the base angles are not legible);
+  legs are uniform cylinders with the centre of mass at their middle, spherical joints at both
+  ends, prismatic joints between lower and upper legs. The seed's results this case
+  reproduces: at rest the upper joints carry the platform weight / 6 = 2.9 N vertically (here
+  2.911 N), and the motion repeats every 2 pi s.
+  NOT reproduced: the seed's Fig. 3 shows a largest platform rotation of about 1 rad about Y;
+  with the geometry chosen here it is 0.62 rad (ry between -0.619 and 0.582 rad). The seed's
+  geometry is not legible enough to decide where the difference comes from.
   CHOSEN (not legible in the seed): platform joint circle radius 0.15 m; base angles -10, 10,
   110, 130, 230, 250 deg; platform angles -49.5, 49.5, 70.5, 169.5, 190.5, 289.5 deg (three-fold
-  symmetric about alpha_2); platform joint plane 0.3565 m above the base plane; platform inertia
+  symmetric, 70.5 deg among them; which leg it belongs to is chosen); platform joint plane
+  0.3565 m above the base plane; platform inertia
   of a uniform 0.15 m disc (m r^2/4, m r^2/2, m r^2/4); lower legs 0.3 kg, 15 mm radius,
   0.25 m; upper legs 0.2 kg, 10 mm radius, 0.25 m; HHT alpha -0.1 at 1 ms (the seed gives no
   step).

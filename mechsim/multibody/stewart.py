@@ -316,11 +316,13 @@ class StewartPlatform:
 
 def seed_platform(**overrides) -> StewartPlatform:
     """The seed's platform as far as it is legible (El-Badawy & Youssef 2013, appendix):
-    Y up, base radius 0.27 m, platform mass 1.79 kg, joint plane height 0.3565 m. Chosen where the
-    seed is illegible: platform radius 0.15 m; base angles -10, 10, 110, 130, 230, 250 deg and
-    platform angles -49.5, 49.5, 70.5, 169.5, 190.5, 289.5 deg (the seed's alpha_2 = 70.5 deg,
-    three-fold symmetric); platform inertia of a uniform 0.15 m disc (m r^2/4, m r^2/2, m r^2/4);
-    legs as in the issue's example (lower 0.3 kg, 15 mm, 0.25 m; upper 0.2 kg, 10 mm, 0.25 m)."""
+    Y up, base radius 0.27 m, platform mass 1.79 kg. Chosen where the seed is illegible: joint
+    plane height 0.3565 m; platform radius 0.15 m; base angles -10, 10, 110, 130, 230, 250 deg and
+    platform angles -49.5, 49.5, 70.5, 169.5, 190.5, 289.5 deg (70.5 deg is the seed's alpha_2, the
+    one legible angle; three-fold symmetric); platform inertia of a uniform 0.15 m disc (m r^2/4,
+    m r^2/2, m r^2/4); legs as in the issue's example (lower 0.3 kg, 15 mm, 0.25 m; upper 0.2 kg,
+    10 mm, 0.25 m). Under Table 2's strokes the largest rotation is 0.62 rad about Y, not the
+    seed's "about 1 rad" (its Fig. 3): the chosen geometry does not reproduce that figure."""
     mass = 1.79
     radius = 0.15
     parameters = dict(

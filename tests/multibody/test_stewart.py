@@ -60,7 +60,19 @@ def test_statics_sum_of_upper_reactions_equals_weight_on_a_general_platform():
 def seed_run(platform_model, platform):
     sim = HHT(platform_model, step=1e-3, alpha=-0.1)
     sim.advance(6.5)
+    # the bound on the constraints at every step, on the 78-coordinate platform too
+    assert sim.stats["max_constraint_residual"] <= 1e-10
     return platform.signals(sim.result())
+
+
+def test_the_cases_statement_of_the_seeds_rotation_stays_true(seed_run):
+    # cases/stewart_platform.yaml says the seed's "about 1 rad" about Y (Fig. 3) is NOT reproduced
+    # by the chosen geometry and gives the range found; the statement must stay true
+    from tests.conftest import CASES
+
+    description = (CASES / "stewart_platform.yaml").read_text()
+    assert "ry between -0.619 and 0.582 rad" in description
+    np.testing.assert_allclose([seed_run["platform:ry"].min(), seed_run["platform:ry"].max()], [-0.619, 0.582], atol=5e-4)
 
 
 def test_newton_euler_of_the_platform_from_the_outputs(seed_run, platform):
