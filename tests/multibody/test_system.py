@@ -194,3 +194,19 @@ def test_bad_input_is_named():
         MultibodySystem(bodies=[body, body])
     with pytest.raises(ModelError, match="unknown joint 'x'"):
         MultibodySystem(bodies=[body], forces=[JointForce("f", "x")])
+
+
+def test_initial_velocities_are_projected_in_the_kinetic_energy_metric():
+    # a body (m = 2 kg, J_z = 0.5 kg m^2) on a hinge at the origin, its centre at (1, 0, 0), given
+    # v = (0.7, 1.5, 0) and no spin: the one admissible motion is theta' about z with v = (0, theta', 0),
+    # w = (0, 0, theta'); the closest in kinetic energy minimises m (0.7^2 + (theta' - 1.5)^2) + J theta'^2:
+    # theta' = m 1.5 / (m + J) = 1.2 rad/s
+    model = MultibodySystem(bodies=[Body("bob", 2.0, [0.3, 0.3, 0.5], position=[1, 0, 0], velocity=[0.7, 1.5, 0])],
+                            joints=[Revolute("pin", "ground", "bob", [0, 0, 0], axis=[0, 0, 1])],
+                            gravity=[0, 0, 0]).assemble()
+    r = simulate(model, 0.01, step=1e-3, alpha=-0.1)
+    np.testing.assert_allclose([r["bob:vx"][0], r["bob:vy"][0], r["bob:wz"][0]], [0.0, 1.2, 1.2], atol=1e-12)
+    # no gravity, no force: it turns at that rate (the centre stays on the unit circle)
+    np.testing.assert_allclose(r["pin:q"], 1.2 * r.time, atol=1e-10)
+    # the angles are described as fixed-axis X-Y-Z angles (the issue asks the description to say so)
+    assert "fixed-axis X-Y-Z" in r.signals["bob:rz"].description
