@@ -40,3 +40,4 @@ model:
 analyses:
   kinematics:
     lengths: [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071]
+    all: true

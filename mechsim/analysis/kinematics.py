@@ -35,6 +35,9 @@ class KinematicsResult:
     lengths : ndarray
         The leg lengths solved for [m].
     notes : tuple of str
+    base_points, platform_points : ndarray or None
+        The platform's geometry: six base joint points (global) and six platform joint points
+        (platform frame) [m], for :meth:`joint_points`.
     """
 
     inverse: object
@@ -43,6 +46,15 @@ class KinematicsResult:
     given: str
     lengths: np.ndarray
     notes: tuple[str, ...] = field(default=())
+    base_points: np.ndarray | None = None
+    platform_points: np.ndarray | None = None
+
+    def joint_points(self, pose) -> tuple[np.ndarray, np.ndarray]:
+        """(base joint points, platform joint points), both 6x3 global [m], of a pose found here
+        (``self.forward`` or one of ``self.solutions.solutions``: ``position`` and ``rotation``)."""
+        if self.base_points is None or self.platform_points is None:
+            raise AnalysisError("kinematics: this result carries no platform geometry")
+        return self.base_points, np.asarray(pose.position) + self.platform_points @ np.asarray(pose.rotation).T
 
     def document(self, case_name: str) -> dict:
         """The document ``mechsim kinematics --json`` prints."""
@@ -116,7 +128,8 @@ def stewart_kinematics(platform, *, position=None, orientation=None, lengths=Non
                          f"{solutions.complex_solutions} of the complex solutions")
     if inverse.singular:
         notes.append(f"the pose is near a singularity (leg Jacobian condition number {inverse.condition:.3g})")
-    return KinematicsResult(inverse, forward, solutions, given, target, tuple(notes))
+    return KinematicsResult(inverse, forward, solutions, given, target, tuple(notes),
+                            base_points=np.array(geometry.base, dtype=float), platform_points=np.array(geometry.platform, dtype=float))
 
 
 __all__ = ["KinematicsResult", "stewart_kinematics"]

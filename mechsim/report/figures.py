@@ -761,15 +761,10 @@ def leg_drives(run):
                     "Leg drives: currents, tracking errors, speeds")
 
 
-def stewart_sketch(run, count: int = 4):
-    """The platform, its legs and the base at ``count`` instants spread over the run (3-D)."""
-    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
-
-    signals = run.signals
-    base = np.array([[signals[f"leg{i}:base_{a}"].values[0] for a in "xyz"] for i in range(1, 7)])
-    tops = np.stack([np.column_stack([signals[f"leg{i}:top_{a}"].values for a in "xyz"]) for i in range(1, 7)], axis=1)
-    # draw with the plot's vertical axis along the base-to-platform direction (the model's up axis)
-    up = int(np.argmax(np.abs(tops[0].mean(axis=0) - base.mean(axis=0))))
+def _sketch_view(base, top):
+    """(view, axis labels) of 3-D sketches: the plot's vertical axis along the base-to-platform
+    direction (the model's up axis); ``view(points)`` gives the plot's x, y, z of global points."""
+    up = int(np.argmax(np.abs(np.mean(top, axis=0) - np.mean(base, axis=0))))
     order = {0: (1, 2, 0), 1: (0, 2, 1), 2: (0, 1, 2)}[up]
     flip = -1.0 if up == 1 else 1.0  # (x, -z, y) keeps a right-handed frame for y up
     names = "xyz"
@@ -779,6 +774,57 @@ def stewart_sketch(run, count: int = 4):
         points = np.asarray(points)
         return points[..., order[0]], flip * points[..., order[1]], points[..., order[2]]
 
+    return view, labels
+
+
+def kinematics_poses(result, columns: int = 8):
+    """Every real forward solution of a kinematics result (or the damped-Newton pose alone), one
+    small 3-D sketch each: base (grey), platform (blue), legs 1-6; the same scale for all."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
+
+    solutions = result.solutions
+    poses = list(solutions.solutions) if solutions is not None and solutions.solutions else [result.forward]
+    points = [result.joint_points(pose) for pose in poses]
+    base = points[0][0]
+    tops = np.stack([top for _, top in points])
+    view, labels = _sketch_view(base, tops[0])
+    columns = min(columns, len(poses))
+    rows = -(-len(poses) // columns)
+    single = len(poses) == 1
+    figure = free_figure(WIDTH, 4.2 if single else min(0.95 * rows + 0.5, 8.6))
+    everything = np.vstack([base, tops.reshape(-1, 3)])
+    low, high = everything.min(axis=0), everything.max(axis=0)
+    centre, half = (low + high) / 2, max(float(np.max(high - low)) / 2, 1e-9)
+    for k, top in enumerate(tops, 1):
+        axis = figure.add_subplot(rows, columns, k, projection="3d")
+        axis.plot(*view(np.vstack([base, base[:1]])), color="#404040", linewidth=0.8 if not single else 1.2)
+        axis.plot(*view(np.vstack([top, top[:1]])), color=COLOURS["full"], linewidth=1.0 if not single else 1.6)
+        for i in range(6):
+            axis.plot(*view(np.vstack([base[i], top[i]])), color=LEG_COLOURS[i], linewidth=0.8 if not single else 1.4)
+        for value, limits in zip(view(centre[None]), ("x", "y", "z")):
+            getattr(axis, f"set_{limits}lim")(float(value[0]) - half, float(value[0]) + half)
+        axis.set_box_aspect((1, 1, 1))
+        if single:
+            axis.set_xlabel(f"{labels[0]} [m]", fontsize=7)
+            axis.set_ylabel(f"{labels[1]} [m]", fontsize=7)
+            axis.set_zlabel(f"{labels[2]} [m]", fontsize=7)
+            axis.tick_params(labelsize=6)
+        else:
+            axis.set_axis_off()
+            axis.set_title(f"#{k}", fontsize=7, pad=0)
+    what = "The damped-Newton pose" if single else f"All {len(poses)} real forward solutions"
+    figure.suptitle(f"{what}: base grey, platform blue, legs 1-6", fontsize=9)
+    return figure
+
+
+def stewart_sketch(run, count: int = 4):
+    """The platform, its legs and the base at ``count`` instants spread over the run (3-D)."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
+
+    signals = run.signals
+    base = np.array([[signals[f"leg{i}:base_{a}"].values[0] for a in "xyz"] for i in range(1, 7)])
+    tops = np.stack([np.column_stack([signals[f"leg{i}:top_{a}"].values for a in "xyz"]) for i in range(1, 7)], axis=1)
+    view, labels = _sketch_view(base, tops[0])
     instants = np.unique(np.linspace(0, run.time.size - 1, count).round().astype(int))
     figure = free_figure(WIDTH, 6.4)
     everything = np.vstack([base, tops.reshape(-1, 3)])

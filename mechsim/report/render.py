@@ -369,6 +369,9 @@ def build_figures(case_result) -> dict[str, list[str]]:
                 add(f"multibody_{run_name}_{key}", figure)
         if not any(multibody.values()):
             add("time_histories", *fig.time_histories(runs, fig.simulation_panels(runs[0])))
+    kinematics = results.get("kinematics")
+    if kinematics is not None and getattr(kinematics, "base_points", None) is not None:
+        add("kinematics_poses", fig.kinematics_poses(kinematics))
     curves = results.get("torque_speed")
     if curves is not None:
         add("torque_speed", fig.torque_speed_curves(curves))

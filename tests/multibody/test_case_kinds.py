@@ -292,6 +292,22 @@ def test_kinematics_all_finds_dietmaiers_forty_poses(cli):
     assert len(solutions) == 40 and max(s["residual"] for s in solutions) <= 1e-10
 
 
+@pytest.mark.slow
+def test_the_dietmaier_report_sketches_every_real_pose(bundled_result, bundled_report):
+    # mechsim run on the case: all 40 real poses; the sketches' legs have the given lengths
+    result = bundled_result("stewart_dietmaier")
+    kinematics = result.results["kinematics"]
+    assert len(kinematics.solutions.solutions) == 40
+    data = json.loads((CASES.parent / "tests" / "data" / "stewart" / "dietmaier_40real_fkSGP.json").read_text())
+    for pose in kinematics.solutions.solutions:
+        base, top = kinematics.joint_points(pose)
+        np.testing.assert_allclose(np.linalg.norm(top - base, axis=1), data["leg_lengths"], atol=1e-10)
+    figures, html = bundled_report("stewart_dietmaier")
+    assert len(figures["kinematics_poses"]) == 1
+    assert "the platform at each real forward solution of the leg lengths" in html
+    assert html.count("<tr><td class=\"num\">") == 40  # one table row per real pose
+
+
 # ---------------------------------------------------------------------------------- end to end
 def test_run_writes_the_multibody_report(tmp_path, bundled_result):
     result = bundled_result("stewart_platform")
