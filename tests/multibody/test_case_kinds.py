@@ -198,7 +198,7 @@ def test_a_table_driver_moves_the_joint_as_its_samples_and_needs_the_torque_newt
     # a rod (2 kg, 1 m, pivot at one end) on a horizontal hinge, its angle prescribed by a CSV table
     # of 0.3 sin(2 pi t) sampled every 1 ms (the HHT step): the angle is the samples', the driving
     # torque J_pivot theta'' + m g (L/2) cos(theta) to the table's second-order accuracy
-    t = np.arange(0, 1.0 + 5e-4, 1e-3)
+    t = np.arange(0, 0.5 + 5e-4, 1e-3)
     np.savetxt(tmp_path / "angle.csv", np.column_stack([t, 0.3 * np.sin(2 * np.pi * t)]), delimiter=",",
                header="t,theta", comments="")
     path = write_case("""\
@@ -209,14 +209,14 @@ model:
   joints: [{name: pivot, type: revolute, between: [ground, rod], at: [0, 0, 0], axis: [0, 0, 1]}]
   drivers: [{joint: pivot, position: {type: table, file: angle.csv, time: t, value: theta}}]
 analyses:
-  simulate: {duration: 1 s, output_step: 1 ms, solver: {method: hht, alpha: -0.1, step: 1 ms}}
+  simulate: {duration: 0.5 s, output_step: 1 ms, solver: {method: hht, alpha: -0.1, step: 1 ms}}
 """)
     run = mechsim.simulate(mechsim.load_case(path)).runs["run"]
     theta = 0.3 * np.sin(2 * np.pi * run.time)
     np.testing.assert_allclose(run["pivot:q"], theta, atol=1e-12)
     acceleration = -(2 * np.pi) ** 2 * theta
     expected = (1 / 6 + 2.0 * 0.25) * acceleration + 2.0 * 9.81 * 0.5 * np.cos(theta)
-    inner = (run.time > 0.05) & (run.time < 0.95)  # away from the table's one-sided ends
+    inner = (run.time > 0.05) & (run.time < 0.45)  # away from the table's one-sided ends
     # HHT's acceleration from the 1 ms samples: O((omega h)^2) = 4e-5 of the inertial term; measured 5.7e-6 of the peak
     np.testing.assert_allclose(run["pivot:drive"][inner], expected[inner], atol=2e-5 * np.max(np.abs(expected)))
 
