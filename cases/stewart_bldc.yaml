@@ -13,7 +13,9 @@ description: |
   CHOSEN here: the legs are rigid and the screw carries the leg (no nut friction of its own);
   full velocity feed-forward in the position loop (2 pi / pitch); the trajectory: heave 10 mm at 0.5 Hz and roll
   (about x) 2 deg at 0.25 Hz added to the initial pose, 2 s; HHT alpha -0.1, one step per
-  controller sample (0.5 ms).
+  controller sample (0.5 ms). The drives start at zero current under the platform's weight:
+  the largest motor current (10.4 A) and the largest tracking error (0.15 mm) of the run are in
+  its first 20 ms, while the loops take up the load.
 model:
   type: stewart
   gravity: [0, -9.81, 0]

@@ -207,6 +207,10 @@ class DrivenStewart:
         command_unit = self.plant.inputs[0].unit
         out += [(prefix + n, u, v, f"drive of leg {leg}: {d}")
                 for n, u, v, d in self.controller.signals(internals, reference, self._units, command_unit)]
+        # position_error is against the position loop's held feedback (a sawtooth at its sample rate); the
+        # tracking error is against the stroke itself, at each record
+        out.append((prefix + "tracking_error", self._units["stroke"], reference[:, 0] - x @ self._leg_rows[0],
+                    f"drive of leg {leg}: stroke set-point minus stroke"))
         return out
 
     @functools.cached_property

@@ -756,7 +756,7 @@ def leg_drives(run):
     legs = range(1, 7)
     labels = [f"leg {i}" for i in legs]
     return _stacked(run, [([f"leg{i}:motor_current" for i in legs], labels, "motor current [A]"),
-                          ([f"leg{i}:position_error" for i in legs], labels, "tracking error [m]"),
+                          ([f"leg{i}:tracking_error" for i in legs], labels, "tracking error [m]"),
                           ([f"leg{i}:motor_speed" for i in legs], labels, "motor speed [rad/s]")],
                     "Leg drives: currents, tracking errors, speeds")
 

@@ -48,6 +48,18 @@ def test_the_drives_add_their_signals_with_units(short_run):
         np.testing.assert_allclose(run[f"leg{i}:motor_torque"], 0.052 * run[f"leg{i}:motor_current"], rtol=1e-12)
 
 
+def test_the_tracking_error_is_the_inverse_kinematics_stroke_minus_the_legs_extension(short_run):
+    # set-point: the pose trajectory's strokes by inverse kinematics; stroke: the leg's length change
+    _, system, run = short_run
+    for i in range(1, 7):
+        assert run.unit(f"leg{i}:tracking_error") == "m"
+        setpoint = system.strokes[i - 1].sample(run.time)[0]
+        extension = run[f"leg{i}:length"] - run[f"leg{i}:length"][0]
+        np.testing.assert_allclose(run[f"leg{i}:tracking_error"], setpoint - extension, atol=1e-12)
+        # position_error is the position loop's own (against its feedback held over 5 ms): larger by the sawtooth
+        assert np.max(np.abs(run[f"leg{i}:position_error"])) > np.max(np.abs(run[f"leg{i}:tracking_error"]))
+
+
 def _energy_terms(case, system, run, start: int = 1):
     """The energy flows from record ``start`` on: the first controller sample, where the voltage jumps
     from 0 and the current rises through a curve the trapezoidal rule on the records cannot follow,
@@ -153,9 +165,12 @@ def test_currents_stay_within_the_drive_limit(bundled_result):
     peak = max(np.max(np.abs(run[f"leg{i}:motor_current"])) for i in range(1, 7))
     assert 1.0 < peak <= 12.0
     assert any(note.startswith(f"largest motor current {peak:.4g} A") and "EXCEEDED" not in note for note in run.notes)
-    # tracking: within 0.3 mm of the inverse-kinematics strokes over the whole run
-    error = max(np.max(np.abs(run[f"leg{i}:position_error"])) for i in range(1, 7))
-    assert error < 3e-4
+    # tracking: within 0.2 mm of the inverse-kinematics strokes over the whole run, and the run's note
+    # states that largest error (the figure plots the same signal)
+    errors = [np.max(np.abs(run[f"leg{i}:tracking_error"])) for i in range(1, 7)]
+    assert max(errors) < 2e-4
+    leg = int(np.argmax(errors)) + 1
+    assert f"largest tracking error (stroke set-point minus stroke) {max(errors):.3g} m (leg {leg})" in run.notes
 
 
 def test_a_binding_current_limit_holds_the_set_point_and_is_flagged_when_the_current_overshoots():
