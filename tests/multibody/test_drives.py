@@ -171,6 +171,11 @@ def test_currents_stay_within_the_drive_limit(bundled_result):
     assert max(errors) < 2e-4
     leg = int(np.argmax(errors)) + 1
     assert f"largest tracking error (stroke set-point minus stroke) {max(errors):.3g} m (leg {leg})" in run.notes
+    # the case's description: both peaks are in the first 20 ms (the drives start at zero current)
+    assert run.time[np.argmax(np.abs(run[f"leg{leg}:tracking_error"]))] < 0.02
+    current_leg = max(range(1, 7), key=lambda i: np.max(np.abs(run[f"leg{i}:motor_current"])))
+    assert run.time[np.argmax(np.abs(run[f"leg{current_leg}:motor_current"]))] < 0.02
+    assert "10.4 A" in BLDC and "0.15 mm" in BLDC and f"{peak:.3g}" == "10.4" and f"{max(errors) * 1e3:.2g}" == "0.15"
 
 
 def test_a_binding_current_limit_holds_the_set_point_and_is_flagged_when_the_current_overshoots():
