@@ -128,8 +128,8 @@ def main() -> None:
         exu_forces = -np.stack([eout[f"upper{i}"] for i in range(1, 7)])
         settled = et >= 0.5  # both start from the same consistent state; compare after 0.5 s
         dforce = np.max(np.abs(forces[:, settled] - exu_forces[:, settled])) / np.max(np.abs(forces))
-        print(f"  agreement: platform position {dpos:.2e} m; upper joint reactions {dforce:.2e} of the peak "
-              "(t >= 0.5 s)")
+        print(f"  agreement: platform position {dpos:.2e} m (fixed by the strokes: kinematics); upper joint reactions "
+              f"{dforce:.2e} of the peak (t >= 0.5 s; the dynamic check)")
     wall_d, cpu_d, _ = timed(lambda: run_mechsim(model, platform, linear_solver="dense"), args.repeat)
     print(f"  mechsim, dense LU instead of the Schur complement: wall {wall_d:6.3f} s  cpu {cpu_d:6.3f} s "
           f"(Schur path {cpu_d / cpu_m:.2f}x faster by cpu)")
