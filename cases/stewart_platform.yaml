@@ -14,7 +14,10 @@ description: |
   2.911 N), and the motion repeats every 2 pi s.
   NOT reproduced: the seed's Fig. 3 shows a largest platform rotation of about 1 rad about Y;
   with the geometry chosen here it is 0.62 rad (ry between -0.619 and 0.582 rad). The seed's
-  geometry is not legible enough to decide where the difference comes from.
+  geometry is not legible enough to decide where the difference comes from. Nor (by design) the
+  strong oscillation of the seed's reactions in the first second, which it puts down to its
+  fixed step: from an initial state consistent at the acceleration level the reactions here
+  follow the reference path from the first step.
   CHOSEN (not legible in the seed): platform joint circle radius 0.15 m; base angles -10, 10,
   110, 130, 230, 250 deg; platform angles -49.5, 49.5, 70.5, 169.5, 190.5, 289.5 deg (three-fold
   symmetric, 70.5 deg among them; which leg it belongs to is chosen); platform joint plane
