@@ -179,7 +179,13 @@ class DrivenStewart(ModeFree):
 
     def linearize(self, x0=None, u0=None):
         raise AnalysisError(f"{self.name}: a platform on drive trains has no stiffness of its own (the drives hold it "
-                            "through their controllers); give legs.stiffness and no actuators for modal analysis")
+                            "through their controllers); give legs.stiffness and no actuators for modal analysis "
+                            "and reduction")
+
+    @property
+    def linear(self):
+        """No linear model (what reduction reads): :meth:`linearize`'s error."""
+        return self.linearize()
 
     # ------------------------------------------------------------------ signals
     @functools.cached_property
@@ -192,6 +198,10 @@ class DrivenStewart(ModeFree):
         command_unit = self.plant.inputs[0].unit
         out += [(prefix + n, u, v, f"drive of leg {leg}: {d}")
                 for n, u, v, d in self.controller.signals(internals, reference, self._units, command_unit)]
+        # position_error is against the position loop's held feedback (a sawtooth at its sample rate); the
+        # tracking error is against the stroke itself, at each record
+        out.append((prefix + "tracking_error", self._units["stroke"], reference[:, 0] - x @ self._leg_rows[0],
+                    f"drive of leg {leg}: stroke set-point minus stroke"))
         return out
 
     @functools.cached_property

@@ -119,9 +119,9 @@ def test_every_case_through_frequency_and_tune_without_an_internal_error(path, m
     AnalysisError saying why -- never another exception."""
     case = api.load_case(path)
     if case.model.type in ("stewart", "multibody"):  # no single drive train's loops: the case's error, at its key
-        with pytest.raises(CaseError, match="model.type: frequency analysis and tuning are of one drive train"):
+        with pytest.raises(CaseError, match="the loops of a stewart model's drives are not analysed yet"):
             api.frequency_analysis(case)
-        with pytest.raises(CaseError, match="model.type"):
+        with pytest.raises(CaseError, match="not analysed yet"):
             api.tune(case, method=method)
         return
     try:

@@ -194,6 +194,33 @@ def test_hanging_pendulum_modes_are_those_of_the_linearised_lagrangian():
     assert modes.rigid_body_modes == 0
 
 
+def test_a_table_driver_moves_the_joint_as_its_samples_and_needs_the_torque_newton_says(tmp_path, write_case):
+    # a rod (2 kg, 1 m, pivot at one end) on a horizontal hinge, its angle prescribed by a CSV table
+    # of 0.3 sin(2 pi t) sampled every 1 ms (the HHT step): the angle is the samples', the driving
+    # torque J_pivot theta'' + m g (L/2) cos(theta) to the table's second-order accuracy
+    t = np.arange(0, 0.5 + 5e-4, 1e-3)
+    np.savetxt(tmp_path / "angle.csv", np.column_stack([t, 0.3 * np.sin(2 * np.pi * t)]), delimiter=",",
+               header="t,theta", comments="")
+    path = write_case("""\
+model:
+  type: multibody
+  gravity: [0, -9.81, 0]
+  bodies: [{name: rod, mass: 2 kg, inertia: [0.001, 0.16666666666666666, 0.16666666666666666], position: [0.5, 0, 0]}]
+  joints: [{name: pivot, type: revolute, between: [ground, rod], at: [0, 0, 0], axis: [0, 0, 1]}]
+  drivers: [{joint: pivot, position: {type: table, file: angle.csv, time: t, value: theta}}]
+analyses:
+  simulate: {duration: 0.5 s, output_step: 1 ms, solver: {method: hht, alpha: -0.1, step: 1 ms}}
+""")
+    run = mechsim.simulate(mechsim.load_case(path)).runs["run"]
+    theta = 0.3 * np.sin(2 * np.pi * run.time)
+    np.testing.assert_allclose(run["pivot:q"], theta, atol=1e-12)
+    acceleration = -(2 * np.pi) ** 2 * theta
+    expected = (1 / 6 + 2.0 * 0.25) * acceleration + 2.0 * 9.81 * 0.5 * np.cos(theta)
+    inner = (run.time > 0.05) & (run.time < 0.45)  # away from the table's one-sided ends
+    # HHT's acceleration from the 1 ms samples: O((omega h)^2) = 4e-5 of the inertial term; measured 5.7e-6 of the peak
+    np.testing.assert_allclose(run["pivot:drive"][inner], expected[inner], atol=2e-5 * np.max(np.abs(expected)))
+
+
 def test_the_upright_equilibrium_is_refused_for_modes(write_case, cli):
     path = write_case(PENDULUM.replace("analyses:\n", "analyses:\n  modal: {}\n"))
     result = cli("modal", path)
@@ -292,6 +319,22 @@ def test_kinematics_all_finds_dietmaiers_forty_poses(cli):
     assert len(solutions) == 40 and max(s["residual"] for s in solutions) <= 1e-10
 
 
+@pytest.mark.slow
+def test_the_dietmaier_report_sketches_every_real_pose(bundled_result, bundled_report):
+    # mechsim run on the case: all 40 real poses; the sketches' legs have the given lengths
+    result = bundled_result("stewart_dietmaier")
+    kinematics = result.results["kinematics"]
+    assert len(kinematics.solutions.solutions) == 40
+    data = json.loads((CASES.parent / "tests" / "data" / "stewart" / "dietmaier_40real_fkSGP.json").read_text())
+    for pose in kinematics.solutions.solutions:
+        base, top = kinematics.joint_points(pose)
+        np.testing.assert_allclose(np.linalg.norm(top - base, axis=1), data["leg_lengths"], atol=1e-10)
+    figures, html = bundled_report("stewart_dietmaier")
+    assert len(figures["kinematics_poses"]) == 1
+    assert "the platform at each real forward solution of the leg lengths" in html
+    assert html.count("<tr><td class=\"num\">") == 40  # one table row per real pose
+
+
 # ---------------------------------------------------------------------------------- end to end
 def test_run_writes_the_multibody_report(tmp_path, bundled_result):
     result = bundled_result("stewart_platform")
@@ -328,6 +371,21 @@ def test_modal_reduction_of_the_compliant_platform_keeps_its_static_gain():
     case = mechsim.load_case(CASES / "stewart_compliant_legs.yaml")
     reduced = mechsim.reduce(case, method="modal", order=3, responses=False)
     assert reduced.order == 6 and abs(reduced.dc_gain_error) < 1e-10 and reduced.hinf_error > 0
+
+
+@pytest.mark.parametrize("stem, args, code, fragment", [
+    # rigid legs on prescribed strokes: the only freedoms left are the legs' spins (no stiffness)
+    ("stewart_platform", ("modal",), 3, "rigid legs following prescribed strokes leave the platform no degree of freedom"),
+    ("stewart_bldc", ("modal",), 3, "a platform on drive trains has no stiffness of its own"),
+    ("stewart_bldc", ("reduce", "--method", "modal", "--order", "2"), 3, "a platform on drive trains has no stiffness"),
+    ("stewart_bldc", ("frequency",), 2, "the loops of a stewart model's drives are not analysed yet"),
+    ("stewart_bldc", ("tune",), 2, "the loops of a stewart model's drives are not analysed yet"),
+])
+def test_linear_analyses_the_platform_cannot_have_are_refused_by_the_commands(cli, stem, args, code, fragment):
+    # the commands add the analysis the case does not list (the case's own checks see only its sections)
+    result = cli(args[0], CASES / f"{stem}.yaml", *args[1:])
+    assert result.exit_code == code, result.output
+    assert fragment in result.stderr and "internal error" not in result.stderr and "Traceback" not in result.stderr
 
 
 def test_hht_settings_on_a_lumped_case_are_refused(cli, write_case):

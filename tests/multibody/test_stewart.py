@@ -60,7 +60,19 @@ def test_statics_sum_of_upper_reactions_equals_weight_on_a_general_platform():
 def seed_run(platform_model, platform):
     sim = HHT(platform_model, step=1e-3, alpha=-0.1)
     sim.advance(6.5)
+    # the issue's bound on the constraints at every step, on the 78-coordinate platform too
+    assert sim.stats["max_constraint_residual"] <= 1e-10
     return platform.signals(sim.result())
+
+
+def test_the_cases_statement_of_the_seeds_rotation_stays_true(seed_run):
+    # cases/stewart_platform.yaml says the seed's "about 1 rad" about Y (Fig. 3) is NOT reproduced
+    # by the chosen geometry and gives the range found; the statement must stay true
+    from tests.conftest import CASES
+
+    description = (CASES / "stewart_platform.yaml").read_text()
+    assert "ry between -0.619 and 0.582 rad" in description
+    np.testing.assert_allclose([seed_run["platform:ry"].min(), seed_run["platform:ry"].max()], [-0.619, 0.582], atol=5e-4)
 
 
 def test_newton_euler_of_the_platform_from_the_outputs(seed_run, platform):
@@ -114,14 +126,18 @@ def test_pose_trajectory_through_inverse_kinematics(platform):
 
 
 def test_hht_converges_at_second_order_and_meets_the_reference_path(platform_model):
-    reference = reference_simulation(platform_model, 1.0, t_eval=np.array([0.5, 1.0]), rtol=1e-12, atol=1e-14)
+    # every 10 ms from t = 0: the seed's reactions "show a very high oscillation until approximately
+    # 1 second" (it blames its fixed step); from a state consistent at the acceleration level there is
+    # none: HHT meets the reference path from the first step on
+    reference = reference_simulation(platform_model, 1.0, t_eval=np.linspace(0, 1, 101), rtol=1e-12, atol=1e-14)
+    half = np.isin(np.round(reference.time, 9), [0.5, 1.0])
     names = ("upper1:Fy", "upper4:Fx", "lower2:Fz", "leg5:drive", "platform:ax", "leg3_upper:wz")
     errors = []
     for step in (2e-2, 1e-2, 5e-3):  # above the ~1e-8 floor the Newton tolerance leaves in reactions
         r = simulate(platform_model, 1.0, step=step, alpha=-0.1)
-        idx = np.searchsorted(r.time, reference.time - 1e-12)
-        np.testing.assert_allclose(r.time[idx], reference.time, atol=1e-12)
-        errors.append({n: np.max(np.abs(r[n][idx] - reference[n])) / np.max(np.abs(reference[n])) for n in names})
+        idx = np.searchsorted(r.time, reference.time[half] - 1e-12)
+        np.testing.assert_allclose(r.time[idx], reference.time[half], atol=1e-12)
+        errors.append({n: np.max(np.abs(r[n][idx] - reference[n][half])) / np.max(np.abs(reference[n])) for n in names})
     for n in names:
         ratios = [errors[0][n] / errors[1][n], errors[1][n] / errors[2][n]]
         np.testing.assert_allclose(ratios, 4.0, rtol=0.15, err_msg=f"{n}: {ratios}")
@@ -224,3 +240,47 @@ def _state_with_velocity(model, driven):
     v = driven.initial.v.copy()
     a, lam = model.solve_accelerations(q, v, 0.0, np.zeros(len(model.input_names)))
     return State(0.0, q, v, a, lam)
+
+
+def _against_exudyn(platform, offsets, step, end_time):
+    """Largest differences mechsim - Exudyn, relative to each signal's peak, of the compliant platform."""
+    from . import exudyn_stewart
+
+    et, eout = exudyn_stewart.run(platform, offsets, step=step, end_time=end_time, spectral_radius=0.9 / 1.1)
+    r = platform.signals(simulate(platform.system(tuple(Constant(c) for c in offsets)).assemble(), end_time, step=step,
+                                  alpha=-0.1))
+    np.testing.assert_allclose(et, r.time, atol=1e-12)
+    pos = np.column_stack([r[f"platform:{a}"] for a in "xyz"])
+    rot = np.array([matrix_from_xyz(a) for a in np.column_stack([r[f"platform:r{a}"] for a in "xyz"])])
+    omega = np.column_stack([r[f"platform:w{a}"] for a in "xyz"])
+    out = {"position": np.max(np.abs(eout["platform:position"] - pos)) / np.max(np.abs(pos - pos[0])),
+           "rotation": np.max(np.abs(eout["platform:rotation"].reshape(-1, 3, 3) - rot)) / np.max(np.abs(rot - rot[0])),
+           "angular velocity": np.max(np.abs(eout["platform:angular_velocity"] - omega)) / np.max(np.abs(omega))}
+    for joint in ("upper1", "upper4", "lower2", "lower6"):
+        mine = np.column_stack([r[f"{joint}:F{a}"] for a in "xyz"])
+        out[joint] = np.max(np.abs(-eout[joint] - mine)) / np.max(np.abs(mine))  # Exudyn's acts on the first body
+    tops = pos[:, None, :] + np.einsum("kij,lj->kli", rot, platform.geometry.platform)
+    for leg in (1, 5):
+        axis = tops[:, leg - 1] - platform.geometry.base[leg - 1]
+        axis /= np.linalg.norm(axis, axis=1)[:, None]
+        # Exudyn's spring-damper force vector along the leg: tension positive, as mechsim's leg force
+        theirs = np.einsum("ki,ki->k", eout[f"leg{leg}:drive"], axis)
+        out[f"leg{leg}:force"] = np.max(np.abs(theirs - r[f"leg{leg}:force"])) / np.max(np.abs(r[f"leg{leg}:force"]))
+    return out
+
+
+@pytest.mark.slow
+def test_compliant_platform_in_motion_matches_exudyn():
+    # a dynamic trajectory (the prescribed-stroke platform's pose is kinematics alone): compliant
+    # legs (2e4 N/m, 20 N s/m) pull towards stroke offsets of a tenth of Table 2's amplitudes; the
+    # platform swings to that pose through 3-D vibrations (tilts of 0.1 rad, modes of 20..70 Hz).
+    # Exudyn (generalized-alpha) and mechsim (HHT) are different second-order methods: their
+    # difference falls 4x per halved step; at 0.125 ms it is within 1e-4 of each signal's peak
+    pytest.importorskip("exudyn", reason="exudyn (the test extra) is not installed: no independent-engine check")
+    platform = seed_platform(leg_stiffness=2.0e4, leg_damping=20.0)
+    offsets = tuple(0.1 * a for a in (0.02, -0.06, 0.02, -0.02, 0.08, -0.02))
+    coarse = _against_exudyn(platform, offsets, 2.5e-4, 0.3)
+    fine = _against_exudyn(platform, offsets, 1.25e-4, 0.3)
+    for name, value in fine.items():
+        assert value <= 1e-4, f"{name}: {value:.2e} of its peak"
+        assert coarse[name] / value >= 3.0, f"{name}: {coarse[name]:.2e} -> {value:.2e} (second order: 4)"
