@@ -1,0 +1,656 @@
+r"""A railway vehicle on straight track: wheelsets, bogie frames and car body with linear suspensions.
+
+Formulation (the usual one for stability studies; e.g. Iwnicki (ed.), *Handbook of Railway
+Vehicle Dynamics*, ch. 7; Wickens, *Fundamentals of Rail Vehicle Dynamics*, 2003): small motions
+of rigid bodies about their places in a frame that moves along the straight track at the constant
+speed ``V``; track frame ``x`` forward, ``y`` to the left, ``z`` up (:mod:`mechsim.rail.geometry`).
+
+* **Suspended bodies** (bogie frames, car body): lateral ``y``, vertical ``z``, roll ``phi``
+  (about ``x``), pitch ``theta`` (about ``y``) and yaw ``psi`` (about ``z``); the longitudinal
+  motion is left out (no traction on straight track, it does not couple at constant speed).
+* **Wheelsets**: lateral ``y`` and yaw ``psi``. Their height and roll follow from the rigid
+  wheel/rail contact, ``z(y)`` and ``phi(y)`` of the contact table (or of a conical wheel on
+  knife-edge rails), so the two normal forces are the reactions of that constraint: they follow
+  from the wheelset's vertical force and roll moment balance (its vertical and roll inertia
+  neglected). The wheelset rolls at ``V / r0`` about its axle (spin perturbation neglected); the
+  gyroscopic yaw moment ``-I_y (V/r0) phi'`` is kept.
+* **Suspensions**: linear 3-D spring-dampers between two bodies at one point (stiffness and
+  damping along the track axes, rotational stiffness for bending, torsion and anti-roll bars),
+  Maxwell elements (a damper in series with a stiffness along one axis: yaw dampers; one internal
+  state each) and lateral bump stops (a dead band, then a stiffness). A body's point ``r`` from
+  its centre of mass moves by ``u + theta x r``. The suspensions carry the static weight; in the
+  motion about the static state the preload forces of the elements turn with the bodies, which
+  gives the gravitational roll stiffness of the suspended bodies (``(theta x r) x f0``).
+* **Creep**: Kalker's creepages of each contact from the wheelset's rigid motion (as
+  :func:`mechsim.rail.geometry.creepages`), Kalker's linear forces with the coefficients of the
+  table scaled to the actual normal force (``a, b ~ N^(1/3)``), saturated at ``mu N`` by the
+  Shen-Hedrick-Elkins law (``creep_law="shen_hedrick_elkins"``) or left linear (``"linear"``,
+  used for linearisation).
+
+States: every body's coordinates, then their rates, then the Maxwell elements' internal
+displacements. SI units (m, rad, m/s, rad/s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal, Sequence
+
+import numpy as np
+
+from ..models.system import SignalInfo, SmoothSystem
+from .tables import ContactTable
+
+__all__ = ["RigidBodySpec", "SpringDamper", "MaxwellElement", "BumpStop", "ConicalContact", "TableContact",
+           "RailVehicle", "single_wheelset", "GRAVITY", "GROUND", "SUSPENDED_DOFS", "WHEELSET_DOFS"]
+
+GRAVITY = 9.81
+GROUND = "ground"  # the frame moving along the track: an element end on it does not move
+SUSPENDED_DOFS = ("y", "z", "roll", "pitch", "yaw")
+WHEELSET_DOFS = ("y", "yaw")
+# index of each coordinate in a body's 6-vector [x, y, z, phi, theta, psi]
+_SIX = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
+_UNIT = {"y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
+
+
+def _skew(r) -> np.ndarray:
+    x, y, z = r
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+@dataclass(frozen=True)
+class RigidBodySpec:
+    """A rigid body: ``name``, mass (kg), principal inertias about x, y, z (kg m^2) and the
+    position of its centre of mass in the vehicle at rest (m: ``x`` forward from the vehicle
+    centre, ``y`` left, ``z`` up from the top of rail). ``wheelset`` marks a wheelset."""
+
+    name: str
+    mass: float
+    inertia: tuple[float, float, float]
+    position: tuple[float, float, float]
+    wheelset: bool = False
+    payload: float = 0.0  # wheelsets: a further static vertical load (N) from what is not modelled
+
+    def __post_init__(self):
+        if self.name == GROUND:
+            raise ValueError(f"{GROUND!r} is the fixed track frame, not a body name")
+        if not self.mass > 0:
+            raise ValueError(f"body {self.name}: mass must be > 0 kg, got {self.mass}")
+        if any(not i >= 0 for i in self.inertia):
+            raise ValueError(f"body {self.name}: inertias must be >= 0 kg m^2, got {self.inertia}")
+
+
+@dataclass(frozen=True)
+class SpringDamper:
+    """Linear 3-D spring-damper between bodies ``first`` and ``second`` at ``point`` (vehicle
+    frame at rest, m): force on ``second`` ``f = -K d - C d'`` with ``d`` the displacement of its
+    point relative to ``first``'s, ``K = diag(stiffness)`` (N/m), ``C = diag(damping)`` (N s/m)
+    along the track axes; ``rotational_stiffness`` (N m/rad, about x, y, z) resists the relative
+    rotation (air-spring bending and torsion, anti-roll bar), ``rotational_damping`` (N m s/rad)."""
+
+    name: str
+    first: str
+    second: str
+    point: tuple[float, float, float]
+    stiffness: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotational_stiffness: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotational_damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class MaxwellElement:
+    """A damper ``damping`` (N s/m) in series with a stiffness ``stiffness`` (N/m) along one track
+    axis (``axis`` "x", "y" or "z") between two bodies at ``point`` (a yaw damper with its rubber
+    end mounts: a longitudinal one off the centre line). Internal state: the damper's extension."""
+
+    name: str
+    first: str
+    second: str
+    point: tuple[float, float, float]
+    axis: Literal["x", "y", "z"]
+    stiffness: float
+    damping: float
+
+    def __post_init__(self):
+        if not (self.stiffness > 0 and self.damping > 0):
+            raise ValueError(f"Maxwell element {self.name}: stiffness and damping must be > 0")
+
+
+@dataclass(frozen=True)
+class BumpStop:
+    """Lateral bump stop between two bodies at ``point``: no force within ``clearance`` (m) of
+    relative lateral displacement, then ``stiffness`` (N/m) on the excess (a bilinear element;
+    not linearised: it is slack about the straight-track equilibrium)."""
+
+    name: str
+    first: str
+    second: str
+    point: tuple[float, float, float]
+    clearance: float
+    stiffness: float
+
+
+# ----------------------------------------------------------------------------------- contact
+@dataclass(frozen=True)
+class ContactValues:
+    """Rigid contact of a yaw-free wheelset at one lateral displacement (per side: left, right)."""
+
+    z: float  # axle height above the top of rail, relative to y = 0 (m)
+    roll: float  # rad
+    dz: float  # dz/dy
+    droll: float  # dphi/dy (1/m)
+    radius: np.ndarray  # rolling radii (m)
+    angle: np.ndarray  # contact angles (rad, positive leaning inward)
+    point_y: np.ndarray  # contact point, track frame (m)
+    point_z: np.ndarray  # (m), relative to the axle centre at y = 0 height
+    f: np.ndarray  # (2, 4) creep coefficients f11, f22, f23, f33 at the reference load
+
+
+@dataclass(frozen=True)
+class ConicalContact:
+    r"""Conical wheels on knife-edge rails (or an equivalent cone): the linear contact model.
+
+    ``r = r0 +- lambda y``, roll ``phi = sigma y / e``, contact angles
+    ``gamma = gamma0 +- epsilon y / e`` (left +, right -), contact points on the rails at
+    ``y = +-e``. Pure cones on knife-edge rails have ``sigma = epsilon = lambda`` (the default);
+    the gravitational stiffness is then ``W lambda / e`` (Wickens 2003, sec. 2.4).
+
+    Parameters
+    ----------
+    conicity : float
+        ``lambda`` (tan gamma_e), e.g. the EN 15302 equivalent conicity.
+    radius : float
+        Nominal rolling radius ``r0`` (m).
+    half_distance : float
+        Half the distance between the contact points ``e`` (m).
+    creep : tuple of 4 floats
+        ``f11, f22`` (N), ``f23`` (N m), ``f33`` (N m^2) at ``reference_load``, both wheels.
+    reference_load : float
+        Normal force (N) the creep coefficients refer to.
+    contact_angle_parameter, roll_parameter : float, optional
+        ``epsilon`` and ``sigma`` (default ``lambda``).
+    contact_angle : float, optional
+        ``gamma0``, the contact angle at ``y = 0`` (default ``lambda``); 0 gives the textbook
+        model with level contact planes (creep forces in the track plane).
+    """
+
+    conicity: float
+    radius: float
+    half_distance: float
+    creep: tuple[float, float, float, float]
+    reference_load: float
+    contact_angle_parameter: float | None = None
+    roll_parameter: float | None = None
+    contact_angle: float | None = None
+
+    @property
+    def gamma0(self) -> float:
+        """Contact angle at ``y = 0`` (rad; default ``lambda``, the cone's own)."""
+        return self.conicity if self.contact_angle is None else self.contact_angle
+
+    @property
+    def epsilon(self) -> float:
+        return self.conicity if self.contact_angle_parameter is None else self.contact_angle_parameter
+
+    @property
+    def sigma(self) -> float:
+        return self.conicity if self.roll_parameter is None else self.roll_parameter
+
+    @property
+    def nominal_radius(self) -> float:
+        return self.radius
+
+    def at(self, y: float) -> ContactValues:
+        lam, e = self.conicity, self.half_distance
+        eps_e, sig_e = self.epsilon / e, self.sigma / e
+        f = np.array(self.creep, dtype=float)
+        roll = sig_e * y
+        r = np.array([self.radius + lam * y, self.radius - lam * y])
+        cp, sp = math.cos(roll), math.sin(roll)
+        # the points of the wheels' tape circles on the rolled axle: e a - r b, a = (0, cos, sin),
+        # b = (0, -sin, cos) (so that the rolling speed there is (V / r0) r exactly)
+        return ContactValues(
+            z=0.0, roll=roll, dz=0.0, droll=sig_e, radius=r,
+            angle=np.array([self.gamma0 + eps_e * y, self.gamma0 - eps_e * y]),
+            point_y=np.array([y + e * cp + r[0] * sp, y - e * cp + r[1] * sp]),
+            point_z=np.array([e * sp - r[0] * cp, -e * sp - r[1] * cp]),
+            f=np.vstack([f, f]))
+
+
+_TABLE_FIELDS = ("rolling_radius", "contact_angle", "y", "z", "f11", "f22", "f23", "f33")
+
+
+@dataclass(frozen=True, eq=False)
+class TableContact:
+    """Rigid contact from a :class:`~mechsim.rail.tables.ContactTable` (slot 0: the touching
+    points), interpolated linearly in ``y``; ``z'`` and ``phi'`` from the table's differences."""
+
+    table: ContactTable
+    _values: np.ndarray = field(init=False, repr=False)
+    _z0: float = field(init=False, repr=False)
+    _r0: float = field(init=False, repr=False)
+
+    def __post_init__(self):
+        t = self.table
+        need = ["z", "roll"] + [f"{s}0_{n}" for s in ("left", "right") for n in _TABLE_FIELDS]
+        missing = [c for c in need if not t.has(c)]
+        if missing:
+            raise ValueError(f"contact table from {t.source} lacks the column(s) {', '.join(missing)} a vehicle needs")
+        if t.reference_load is None:
+            raise ValueError(f"contact table from {t.source}: the reference load of its creep coefficients is not known")
+        cols = np.column_stack([t.column(c) for c in need])
+        bad = ~np.isfinite(cols)
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            raise ValueError(f"contact table from {t.source}: {need[j]} is not finite at y = {t.grid[i]:.6g} m")
+        dz = np.gradient(t.column("z"), t.grid)
+        droll = np.gradient(t.column("roll"), t.grid)
+        values = np.column_stack([cols, dz, droll])
+        z0 = float(np.interp(0.0, t.grid, t.column("z")))
+        r0 = 0.5 * float(np.interp(0.0, t.grid, t.column("left0_rolling_radius"))
+                         + np.interp(0.0, t.grid, t.column("right0_rolling_radius")))
+        object.__setattr__(self, "_values", values)
+        object.__setattr__(self, "_z0", z0)
+        object.__setattr__(self, "_r0", r0)
+
+    @property
+    def nominal_radius(self) -> float:
+        """Mean rolling radius of the two wheels at ``y = 0`` (m)."""
+        return self._r0
+
+    @property
+    def reference_load(self) -> float:
+        return float(self.table.reference_load)
+
+    @property
+    def y_range(self) -> tuple[float, float]:
+        return float(self.table.grid[0]), float(self.table.grid[-1])
+
+    def at(self, y: float) -> ContactValues:
+        g = self.table.grid
+        v = self._values
+        k = int(np.clip(np.searchsorted(g, y) - 1, 0, len(g) - 2))
+        w = min(max((y - g[k]) / (g[k + 1] - g[k]), 0.0), 1.0)
+        row = v[k] + w * (v[k + 1] - v[k])
+        n = len(_TABLE_FIELDS)
+        left, right = row[2:2 + n], row[2 + n:2 + 2 * n]
+        return ContactValues(
+            z=row[0] - self._z0, roll=row[1], dz=row[-2], droll=row[-1],
+            radius=np.array([left[0], right[0]]), angle=np.array([left[1], right[1]]),
+            point_y=np.array([left[2], right[2]]), point_z=np.array([left[3], right[3]]) - self._z0,
+            f=np.array([left[4:8], right[4:8]]))
+
+    def linear(self, amplitude: float, conicity: float) -> ConicalContact:
+        """The equivalent cone about ``y = 0`` for linearisation: ``lambda = conicity`` (the EN
+        15302 equivalent conicity at ``amplitude``), ``epsilon`` and ``sigma`` from the table's
+        chords over ``+-amplitude``, ``e`` and ``f_ij`` from the table at ``y = 0``."""
+        plus, minus, zero = self.at(amplitude), self.at(-amplitude), self.at(0.0)
+        e = 0.5 * (zero.point_y[0] - zero.point_y[1])
+        d_gamma = ((plus.angle[0] - plus.angle[1]) - (minus.angle[0] - minus.angle[1])) / (2 * amplitude)
+        d_roll = (plus.roll - minus.roll) / (2 * amplitude)
+        return ConicalContact(conicity, self.nominal_radius, e, tuple(0.5 * (zero.f[0] + zero.f[1])),
+                              self.reference_load, contact_angle_parameter=0.5 * e * d_gamma,
+                              roll_parameter=e * d_roll, contact_angle=0.5 * float(zero.angle[0] + zero.angle[1]))
+
+
+Contact = ConicalContact | TableContact
+
+
+# ----------------------------------------------------------------------------------- the vehicle
+@dataclass(frozen=True, eq=False)
+class RailVehicle(SmoothSystem):
+    """A railway vehicle on straight track at speed ``speed`` (see the module notes).
+
+    Parameters
+    ----------
+    bodies : sequence of RigidBodySpec
+    elements : sequence of SpringDamper, MaxwellElement, BumpStop
+    contact : ConicalContact or TableContact
+        The wheel/rail contact of every wheelset.
+    speed : float
+        Forward speed ``V`` (m/s).
+    creep_law : {"shen_hedrick_elkins", "linear"}
+    friction : float
+        Adhesion coefficient ``mu`` of the saturation.
+    name : str
+    """
+
+    bodies: tuple[RigidBodySpec, ...]
+    suspension: tuple = ()
+    contact: Contact = None
+    speed: float = 30.0
+    creep_law: Literal["shen_hedrick_elkins", "linear"] = "shen_hedrick_elkins"
+    friction: float = 0.3
+    name: str = "rail_vehicle"
+    _m: dict = field(init=False, repr=False)
+
+    inputs = ()
+    rigid_body_modes = 0
+
+    def __post_init__(self):
+        if self.contact is None:
+            raise ValueError("a rail vehicle needs a contact model")
+        if not self.speed > 0:
+            raise ValueError(f"speed must be > 0 m/s, got {self.speed}")
+        if self.creep_law not in ("shen_hedrick_elkins", "linear"):
+            raise ValueError(f"creep_law must be shen_hedrick_elkins or linear, not {self.creep_law!r}")
+        names = [b.name for b in self.bodies]
+        if len(set(names)) != len(names):
+            raise ValueError(f"body names must be unique: {names}")
+        if not any(b.wheelset for b in self.bodies):
+            raise ValueError("a rail vehicle needs at least one wheelset")
+        object.__setattr__(self, "_m", _assemble(self))
+
+    # ---------------------------------------------------------------- names
+    @property
+    def states(self) -> tuple[SignalInfo, ...]:
+        m = self._m
+        q = [SignalInfo(f"{b}.{d}", _UNIT[d], f"{d} of {b}") for b, d in m["coords"]]
+        v = [SignalInfo(f"{b}.{d}_rate", _UNIT[d] + "/s", f"rate of {d} of {b}") for b, d in m["coords"]]
+        s = [SignalInfo(f"{e.name}.extension", "m", f"damper extension of {e.name}") for e in m["maxwell"]]
+        return tuple(q + v + s)
+
+    @property
+    def outputs(self) -> tuple[SignalInfo, ...]:
+        out = []
+        for w in self._m["wheelsets"]:
+            name = self.bodies[w].name
+            for side in ("left", "right"):
+                out += [SignalInfo(f"{name}.{side}.normal_force", "N", f"normal force on the {side} wheel of {name}"),
+                        SignalInfo(f"{name}.{side}.lateral_force", "N",
+                                   f"lateral (Y) force of the {side} rail on the wheel of {name}, track frame"),
+                        SignalInfo(f"{name}.{side}.creep_longitudinal", "N", f"longitudinal creep force, {side} wheel"),
+                        SignalInfo(f"{name}.{side}.creep_lateral", "N", f"lateral creep force, {side} wheel")]
+        return tuple(out)
+
+    def at_speed(self, speed: float, *, creep_law: str | None = None, contact: Contact | None = None) -> RailVehicle:
+        """The same vehicle at another speed (and creep law or contact)."""
+        return replace(self, speed=float(speed), creep_law=creep_law or self.creep_law,
+                       contact=contact if contact is not None else self.contact)
+
+    @property
+    def n_dof(self) -> int:
+        return len(self._m["coords"])
+
+    def coordinate(self, body: str, dof: str) -> int:
+        """Index of ``body.dof`` in the state vector."""
+        try:
+            return self._m["coords"].index((body, dof))
+        except ValueError:
+            raise KeyError(f"no coordinate {body}.{dof}") from None
+
+    @property
+    def wheelset_names(self) -> tuple[str, ...]:
+        return tuple(self.bodies[w].name for w in self._m["wheelsets"])
+
+    @property
+    def static_wheel_loads(self) -> np.ndarray:
+        """Static vertical load of each wheelset on the rails (N), in wheelset order."""
+        return self._m["axle_load"].copy()
+
+    # ---------------------------------------------------------------- dynamics
+    def rhs(self, t, x, u=(), modes=()):
+        return self._evaluate(x)[0]
+
+    def output(self, t, x, u=(), modes=()):
+        return self._evaluate(x)[1]
+
+    def _evaluate(self, x):
+        m = self._m
+        n = len(m["coords"])
+        q, qd, s = x[:n], x[n:2 * n], x[2 * n:]
+        nb = len(self.bodies)
+        big_u = m["G"] @ q  # (6 nb) body coordinates, wheelset z and roll filled below
+        big_ud = m["G"] @ qd
+        contacts = []
+        for w in m["wheelsets"]:
+            c = self.contact.at(big_u[6 * w + 1])
+            contacts.append(c)
+            big_u[6 * w + 2] = c.z
+            big_u[6 * w + 3] = c.roll
+            big_ud[6 * w + 2] = c.dz * big_ud[6 * w + 1]
+            big_ud[6 * w + 3] = c.droll * big_ud[6 * w + 1]
+        force = m["F0"] - m["K"] @ big_u - m["C"] @ big_ud
+        sd = np.zeros(len(m["maxwell"]))
+        for k, (e, row_a, row_b, stiff, damp) in enumerate(m["maxwell_rows"]):
+            d = row_b @ big_u - row_a @ big_u  # relative displacement along the axis
+            f = stiff * (d - s[k])  # tension in the series spring = damper force
+            sd[k] = f / damp
+            force -= f * (row_b - row_a)
+        for row_a, row_b, gap, stiff in m["bumps"]:
+            d = row_b @ big_u - row_a @ big_u
+            excess = abs(d) - gap
+            if excess > 0:
+                f = stiff * excess * math.copysign(1.0, d)
+                force -= f * (row_b - row_a)
+        outputs = np.zeros(8 * len(m["wheelsets"]))
+        for i, w in enumerate(m["wheelsets"]):
+            fw, out = self._wheelset_forces(w, contacts[i], big_u[6 * w:6 * w + 6], big_ud[6 * w:6 * w + 6],
+                                            force[6 * w:6 * w + 6], m["axle_mass"][i] * GRAVITY)
+            force[6 * w + 1] += fw[0]
+            force[6 * w + 5] += fw[1]
+            outputs[8 * i:8 * i + 8] = out
+        acc = m["Minv"] * (m["G"].T @ force)
+        return np.concatenate([qd, acc, sd]), outputs
+
+    def _wheelset_forces(self, w, c: ContactValues, u6, ud6, susp6, weight):
+        """Lateral force and yaw moment of the contacts on wheelset ``w``; the outputs."""
+        body = self.bodies[w]
+        v = self.speed
+        r0 = self.contact.nominal_radius
+        omega_roll = v / r0
+        y, psi, phi = u6[1], u6[5], u6[3]
+        centre = np.array([0.0, y, c.z])
+        vel = np.array([v, ud6[1], ud6[2]])
+        axle = np.array([-math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi)])
+        omega = omega_roll * axle + np.array([ud6[3], 0.0, ud6[5]])
+        sign = np.array([1.0, -1.0])  # left, right
+        sg, cg = np.sin(c.angle), np.cos(c.angle)
+        normals = np.column_stack([np.zeros(2), -sign * sg, cg])
+        tangents = np.column_stack([np.zeros(2), sign * cg, sg])
+        # contact arms from the axle centre, turned with the wheelset's yaw (the shift of the points
+        # along the wheel circumference that yaw brings on coned treads is neglected)
+        arm_y = c.point_y - y
+        sp, cp = math.sin(psi), math.cos(psi)
+        arms = np.column_stack([-sp * arm_y, cp * arm_y, c.point_z - c.z])
+        rel = vel + np.cross(omega, arms)
+        xi = rel[:, 0] / v
+        eta = np.einsum("ij,ij->i", rel, tangents) / v
+        spin = normals @ omega / v
+        # normal forces from the vertical and roll balance (creep forces from the previous pass)
+        tx = np.zeros(2)
+        ty = np.zeros(2)
+        mz = np.zeros(2)
+        gyro_roll = body.inertia[1] * omega_roll * ud6[5]  # I_y Omega psi' about x
+        n_ref = self.contact.reference_load
+        normal = np.zeros(2)
+        for _ in range(2):
+            creep_vec = tx[:, None] * np.array([1.0, 0.0, 0.0]) + ty[:, None] * tangents
+            creep_mom = np.cross(arms, creep_vec) + mz[:, None] * normals
+            nm = np.cross(arms, normals)  # moment of a unit normal force
+            a = np.array([[normals[0, 2], normals[1, 2]], [nm[0, 0], nm[1, 0]]])
+            b = np.array([weight - susp6[2] - creep_vec[:, 2].sum(),
+                          -susp6[3] - gyro_roll - creep_mom[:, 0].sum()])
+            normal = np.linalg.solve(a, b)
+            ratio = np.maximum(normal, 0.0) / n_ref
+            q = np.cbrt(ratio)
+            f = c.f
+            f11, f22, f23, f33 = f[:, 0] * q**2, f[:, 1] * q**2, f[:, 2] * q**3, f[:, 3] * q**4
+            tx = -f11 * xi
+            ty = -f22 * eta - f23 * spin
+            mz = f23 * eta - f33 * spin
+            if self.creep_law == "shen_hedrick_elkins":
+                limit = self.friction * np.maximum(normal, 0.0)
+                total = np.hypot(tx, ty)
+                scale = np.ones(2)
+                for k in range(2):
+                    if limit[k] <= 0.0:
+                        scale[k] = 0.0
+                    elif total[k] > 0.0:
+                        ratio_k = total[k] / limit[k]
+                        scale[k] = 1.0 - ratio_k / 3.0 + ratio_k * ratio_k / 27.0 if ratio_k < 3.0 else 1.0 / ratio_k
+                tx, ty, mz = tx * scale, ty * scale, mz * scale
+        force_vec = normal[:, None] * normals + tx[:, None] * np.array([1.0, 0.0, 0.0]) + ty[:, None] * tangents
+        moment = np.cross(arms, force_vec) + mz[:, None] * normals
+        fy = force_vec[:, 1].sum()
+        mzz = moment[:, 2].sum() - body.inertia[1] * omega_roll * ud6[3]
+        out = np.array([normal[0], force_vec[0, 1], tx[0], ty[0], normal[1], force_vec[1, 1], tx[1], ty[1]])
+        return (fy, mzz), out
+
+    def rest_state(self) -> np.ndarray:
+        return np.zeros(len(self.states))
+
+    def linearize(self, x0=None, u0=None):
+        """(A, B, C, D) about ``x0`` (default: centred on straight track) by central differences
+        of the right-hand side (steps 1e-7 m, rad and m/s, rad/s); no inputs (``B``, ``D`` empty).
+        With ``creep_law="linear"`` and a :class:`ConicalContact` the right-hand side is smooth
+        and the differences are exact to rounding."""
+        from ..models.linear import StateSpaceModel
+
+        x0 = self.rest_state() if x0 is None else np.asarray(x0, float)
+        n = x0.size
+        a = np.zeros((n, n))
+        c = np.zeros((len(self.outputs), n))
+        h = 1.0e-7
+        for i in range(n):
+            plus, minus = x0.copy(), x0.copy()
+            plus[i] += h
+            minus[i] -= h
+            fp, yp = self._evaluate(plus)
+            fm, ym = self._evaluate(minus)
+            a[:, i] = (fp - fm) / (2 * h)
+            c[:, i] = (yp - ym) / (2 * h)
+        states, outputs = self.states, self.outputs
+        return StateSpaceModel(a, np.zeros((n, 0)), c, np.zeros((len(outputs), 0)), tuple(s.name for s in states), (),
+                               tuple(s.name for s in outputs), state_units=tuple(s.unit for s in states),
+                               input_units=(), output_units=tuple(s.unit for s in outputs))
+
+
+def _assemble(vehicle: RailVehicle) -> dict:
+    """Coordinates, the maps from them to body 6-vectors, suspension matrices, static preloads."""
+    bodies = vehicle.bodies
+    index = {b.name: i for i, b in enumerate(bodies)}
+    coords = []
+    for b in bodies:
+        coords += [(b.name, d) for d in (WHEELSET_DOFS if b.wheelset else SUSPENDED_DOFS)]
+    n, nb = len(coords), len(bodies)
+    g = np.zeros((6 * nb, n))
+    mass = np.zeros(n)
+    for j, (name, d) in enumerate(coords):
+        i = index[name]
+        g[6 * i + _SIX[d], j] = 1.0
+        b = bodies[i]
+        mass[j] = b.mass if d in ("y", "z") else b.inertia[{"roll": 0, "pitch": 1, "yaw": 2}[d]]
+    if np.any(mass <= 0):
+        j = int(np.flatnonzero(mass <= 0)[0])
+        raise ValueError(f"{coords[j][0]}: inertia about {coords[j][1]} must be > 0")
+
+    def rows(name: str, point) -> np.ndarray:
+        """(3, 6 nb): the displacement of ``point`` on body ``name`` from the body 6-vectors."""
+        if name == GROUND:
+            return np.zeros((3, 6 * nb))
+        if name not in index:
+            raise ValueError(f"suspension element names an unknown body {name!r} (bodies: {', '.join(index)})")
+        i = index[name]
+        r = np.asarray(point, float) - np.asarray(bodies[i].position, float)
+        t = np.zeros((3, 6 * nb))
+        t[:, 6 * i:6 * i + 3] = np.eye(3)
+        t[:, 6 * i + 3:6 * i + 6] = -_skew(r)
+        return t
+
+    def rot_rows(name: str) -> np.ndarray:
+        if name == GROUND:
+            return np.zeros((3, 6 * nb))
+        i = index[name]
+        t = np.zeros((3, 6 * nb))
+        t[:, 6 * i + 3:6 * i + 6] = np.eye(3)
+        return t
+
+    k6 = np.zeros((6 * nb, 6 * nb))
+    c6 = np.zeros((6 * nb, 6 * nb))
+    maxwell, maxwell_rows, bumps = [], [], []
+    springs = []
+    for e in vehicle.suspension:
+        if e.first == e.second:
+            raise ValueError(f"suspension element {e.name} joins body {e.first} to itself")
+        if isinstance(e, SpringDamper):
+            t = rows(e.second, e.point) - rows(e.first, e.point)
+            k6 += t.T @ np.diag(e.stiffness) @ t
+            c6 += t.T @ np.diag(e.damping) @ t
+            tr = rot_rows(e.second) - rot_rows(e.first)
+            k6 += tr.T @ np.diag(e.rotational_stiffness) @ tr
+            c6 += tr.T @ np.diag(e.rotational_damping) @ tr
+            springs.append((e, t))
+        elif isinstance(e, MaxwellElement):
+            axis = "xyz".index(e.axis)
+            ta, tb = rows(e.first, e.point)[axis], rows(e.second, e.point)[axis]
+            maxwell.append(e)
+            maxwell_rows.append((e, ta, tb, e.stiffness, e.damping))
+        elif isinstance(e, BumpStop):
+            bumps.append((rows(e.first, e.point)[1], rows(e.second, e.point)[1], e.clearance, e.stiffness))
+        else:
+            raise TypeError(f"unknown suspension element {e!r}")
+    # static equilibrium: suspended bodies under gravity, wheelsets held at their places
+    free = [j for j in range(6 * nb) if not bodies[j // 6].wheelset and j % 6 != 0]
+    weight = np.zeros(6 * nb)
+    for i, b in enumerate(bodies):
+        weight[6 * i + 2] = -b.mass * GRAVITY
+    u_static = np.zeros(6 * nb)
+    kff = k6[np.ix_(free, free)]
+    try:
+        u_static[free] = np.linalg.solve(kff, weight[free])
+    except np.linalg.LinAlgError:
+        raise ValueError("the suspension does not hold every suspended body (singular stiffness): "
+                         "each body needs springs in y, z and about x, y, z") from None
+    # preload forces of each element on its bodies, and the geometric stiffness they give
+    f0 = np.zeros(6 * nb)
+    kgeo = np.zeros((6 * nb, 6 * nb))
+    for e, t in springs:
+        d = t @ u_static
+        f = -np.asarray(e.stiffness) * d  # force on `second`
+        f0 += t.T @ f
+        for body, sign in ((e.second, 1.0), (e.first, -1.0)):
+            if body == GROUND:
+                continue
+            i = index[body]
+            r = np.asarray(e.point, float) - np.asarray(bodies[i].position, float)
+            kgeo[6 * i + 3:6 * i + 6, 6 * i + 3:6 * i + 6] -= _skew(sign * f) @ _skew(r)
+    k_total = k6 + kgeo
+    # F0: static suspension forces on the wheelsets (their weight on the rails); on the suspended
+    # bodies they cancel gravity, so only the wheelsets' part is kept
+    f_static = np.zeros(6 * nb)
+    wheelsets = [i for i, b in enumerate(bodies) if b.wheelset]
+    axle_mass = np.array([bodies[i].mass for i in wheelsets])
+    axle_load = np.zeros(len(wheelsets))
+    for k, i in enumerate(wheelsets):
+        f_static[6 * i:6 * i + 6] = f0[6 * i:6 * i + 6] - k6[6 * i:6 * i + 6] @ u_static
+        f_static[6 * i + 2] -= bodies[i].payload
+        axle_load[k] = bodies[i].mass * GRAVITY - f_static[6 * i + 2]
+    return {"coords": coords, "G": g, "Minv": 1.0 / mass, "K": k_total, "C": c6, "F0": f_static,
+            "maxwell": maxwell, "maxwell_rows": maxwell_rows, "bumps": bumps, "wheelsets": wheelsets,
+            "axle_mass": axle_mass, "axle_load": axle_load, "u_static": u_static}
+
+
+
+
+def single_wheelset(contact: Contact, *, mass: float, yaw_inertia: float, spin_inertia: float = 0.0,
+                    lateral_stiffness: float = 0.0, yaw_stiffness: float = 0.0, lateral_damping: float = 0.0,
+                    yaw_damping: float = 0.0, load: float | None = None, speed: float = 10.0,
+                    creep_law: str = "linear", friction: float = 0.3) -> RailVehicle:
+    """One wheelset sprung to the track-following frame: ``lateral_stiffness`` (N/m) and
+    ``yaw_stiffness`` (N m/rad) as two longitudinal and lateral springs at the axle ends (none:
+    a free wheelset); ``load`` (N) on the rails (default its weight)."""
+    e = getattr(contact, "half_distance", 0.75)
+    payload = 0.0 if load is None else load - mass * GRAVITY
+    body = RigidBodySpec("wheelset", mass, (yaw_inertia, spin_inertia, yaw_inertia), (0.0, 0.0, contact.nominal_radius),
+                         wheelset=True, payload=payload)
+    suspension = []
+    if lateral_stiffness or yaw_stiffness or lateral_damping or yaw_damping:
+        kx, cx = yaw_stiffness / (2 * e * e), yaw_damping / (2 * e * e)
+        for side, name in ((1.0, "left"), (-1.0, "right")):
+            suspension.append(SpringDamper(f"primary_{name}", GROUND, "wheelset", (0.0, side * e, contact.nominal_radius),
+                                           (kx, 0.5 * lateral_stiffness, 0.0), (cx, 0.5 * lateral_damping, 0.0)))
+    return RailVehicle((body,), tuple(suspension), contact, speed=speed, creep_law=creep_law, friction=friction,
+                       name="wheelset")
