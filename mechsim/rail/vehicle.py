@@ -40,6 +40,7 @@ from typing import Literal, Sequence
 import numpy as np
 
 from ..models.system import SignalInfo, SmoothSystem
+from ._vehicle_kernel import N_OUT, OUT_FIELDS, wheelset_forces
 from .tables import ContactTable
 
 __all__ = ["RigidBodySpec", "SpringDamper", "MaxwellElement", "BumpStop", "ConicalContact", "TableContact",
@@ -355,14 +356,17 @@ class RailVehicle(SmoothSystem):
     @property
     def outputs(self) -> tuple[SignalInfo, ...]:
         out = []
-        for w in self._m["wheelsets"]:
-            name = self.bodies[w].name
+        what = {"normal_force": ("N", "normal force on the {side} wheel of {w}"),
+                "lateral_force": ("N", "lateral force (Y, track frame, to the left) of the {side} rail on the wheel of {w}"),
+                "creep_longitudinal": ("N", "longitudinal creep force on the {side} wheel of {w}"),
+                "creep_lateral": ("N", "lateral creep force on the {side} wheel of {w} (contact plane, leaning left)"),
+                "creepage_longitudinal": ("1", "longitudinal creepage xi, {side} wheel of {w}"),
+                "creepage_lateral": ("1", "lateral creepage eta, {side} wheel of {w}")}
+        for w in self.wheelset_names:
             for side in ("left", "right"):
-                out += [SignalInfo(f"{name}.{side}.normal_force", "N", f"normal force on the {side} wheel of {name}"),
-                        SignalInfo(f"{name}.{side}.lateral_force", "N",
-                                   f"lateral (Y) force of the {side} rail on the wheel of {name}, track frame"),
-                        SignalInfo(f"{name}.{side}.creep_longitudinal", "N", f"longitudinal creep force, {side} wheel"),
-                        SignalInfo(f"{name}.{side}.creep_lateral", "N", f"lateral creep force, {side} wheel")]
+                for name in OUT_FIELDS:
+                    unit, text = what[name]
+                    out.append(SignalInfo(f"{w}.{side}.{name}", unit, text.format(side=side, w=w)))
         return tuple(out)
 
     def at_speed(self, speed: float, *, creep_law: str | None = None, contact: Contact | None = None) -> RailVehicle:
@@ -425,79 +429,21 @@ class RailVehicle(SmoothSystem):
             if excess > 0:
                 f = stiff * excess * math.copysign(1.0, d)
                 force -= f * (row_b - row_a)
-        outputs = np.zeros(8 * len(m["wheelsets"]))
+        outputs = np.zeros(N_OUT * len(m["wheelsets"]))
+        r0 = self.contact.nominal_radius
+        n_ref = self.contact.reference_load
+        saturate = self.creep_law == "shen_hedrick_elkins"
         for i, w in enumerate(m["wheelsets"]):
-            fw, out = self._wheelset_forces(w, contacts[i], big_u[6 * w:6 * w + 6], big_ud[6 * w:6 * w + 6],
-                                            force[6 * w:6 * w + 6], m["axle_mass"][i] * GRAVITY)
-            force[6 * w + 1] += fw[0]
-            force[6 * w + 5] += fw[1]
-            outputs[8 * i:8 * i + 8] = out
+            c = contacts[i]
+            j = 6 * w
+            fy, mz = wheelset_forces(self.speed, r0, self.bodies[w].inertia[1], m["axle_mass"][i] * GRAVITY, n_ref,
+                                     self.friction, saturate, big_u[j + 1], big_u[j + 5], big_ud[j + 1], big_ud[j + 5],
+                                     c.z, c.roll, c.dz, c.droll, c.radius, c.angle, c.point_y, c.point_z, c.f,
+                                     force[j + 2], force[j + 3], outputs[N_OUT * i:N_OUT * (i + 1)])
+            force[j + 1] += fy
+            force[j + 5] += mz
         acc = m["Minv"] * (m["G"].T @ force)
         return np.concatenate([qd, acc, sd]), outputs
-
-    def _wheelset_forces(self, w, c: ContactValues, u6, ud6, susp6, weight):
-        """Lateral force and yaw moment of the contacts on wheelset ``w``; the outputs."""
-        body = self.bodies[w]
-        v = self.speed
-        r0 = self.contact.nominal_radius
-        omega_roll = v / r0
-        y, psi, phi = u6[1], u6[5], u6[3]
-        centre = np.array([0.0, y, c.z])
-        vel = np.array([v, ud6[1], ud6[2]])
-        axle = np.array([-math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi)])
-        omega = omega_roll * axle + np.array([ud6[3], 0.0, ud6[5]])
-        sign = np.array([1.0, -1.0])  # left, right
-        sg, cg = np.sin(c.angle), np.cos(c.angle)
-        normals = np.column_stack([np.zeros(2), -sign * sg, cg])
-        tangents = np.column_stack([np.zeros(2), sign * cg, sg])
-        # contact arms from the axle centre, turned with the wheelset's yaw (the shift of the points
-        # along the wheel circumference that yaw brings on coned treads is neglected)
-        arm_y = c.point_y - y
-        sp, cp = math.sin(psi), math.cos(psi)
-        arms = np.column_stack([-sp * arm_y, cp * arm_y, c.point_z - c.z])
-        rel = vel + np.cross(omega, arms)
-        xi = rel[:, 0] / v
-        eta = np.einsum("ij,ij->i", rel, tangents) / v
-        spin = normals @ omega / v
-        # normal forces from the vertical and roll balance (creep forces from the previous pass)
-        tx = np.zeros(2)
-        ty = np.zeros(2)
-        mz = np.zeros(2)
-        gyro_roll = body.inertia[1] * omega_roll * ud6[5]  # I_y Omega psi' about x
-        n_ref = self.contact.reference_load
-        normal = np.zeros(2)
-        for _ in range(2):
-            creep_vec = tx[:, None] * np.array([1.0, 0.0, 0.0]) + ty[:, None] * tangents
-            creep_mom = np.cross(arms, creep_vec) + mz[:, None] * normals
-            nm = np.cross(arms, normals)  # moment of a unit normal force
-            a = np.array([[normals[0, 2], normals[1, 2]], [nm[0, 0], nm[1, 0]]])
-            b = np.array([weight - susp6[2] - creep_vec[:, 2].sum(),
-                          -susp6[3] - gyro_roll - creep_mom[:, 0].sum()])
-            normal = np.linalg.solve(a, b)
-            ratio = np.maximum(normal, 0.0) / n_ref
-            q = np.cbrt(ratio)
-            f = c.f
-            f11, f22, f23, f33 = f[:, 0] * q**2, f[:, 1] * q**2, f[:, 2] * q**3, f[:, 3] * q**4
-            tx = -f11 * xi
-            ty = -f22 * eta - f23 * spin
-            mz = f23 * eta - f33 * spin
-            if self.creep_law == "shen_hedrick_elkins":
-                limit = self.friction * np.maximum(normal, 0.0)
-                total = np.hypot(tx, ty)
-                scale = np.ones(2)
-                for k in range(2):
-                    if limit[k] <= 0.0:
-                        scale[k] = 0.0
-                    elif total[k] > 0.0:
-                        ratio_k = total[k] / limit[k]
-                        scale[k] = 1.0 - ratio_k / 3.0 + ratio_k * ratio_k / 27.0 if ratio_k < 3.0 else 1.0 / ratio_k
-                tx, ty, mz = tx * scale, ty * scale, mz * scale
-        force_vec = normal[:, None] * normals + tx[:, None] * np.array([1.0, 0.0, 0.0]) + ty[:, None] * tangents
-        moment = np.cross(arms, force_vec) + mz[:, None] * normals
-        fy = force_vec[:, 1].sum()
-        mzz = moment[:, 2].sum() - body.inertia[1] * omega_roll * ud6[3]
-        out = np.array([normal[0], force_vec[0, 1], tx[0], ty[0], normal[1], force_vec[1, 1], tx[1], ty[1]])
-        return (fy, mzz), out
 
     def rest_state(self) -> np.ndarray:
         return np.zeros(len(self.states))
@@ -624,8 +570,9 @@ def _assemble(vehicle: RailVehicle) -> dict:
     wheelsets = [i for i, b in enumerate(bodies) if b.wheelset]
     axle_mass = np.array([bodies[i].mass for i in wheelsets])
     axle_load = np.zeros(len(wheelsets))
+    f_all = -k6 @ u_static  # every element's static force on every body (rotational ones too)
     for k, i in enumerate(wheelsets):
-        f_static[6 * i:6 * i + 6] = f0[6 * i:6 * i + 6] - k6[6 * i:6 * i + 6] @ u_static
+        f_static[6 * i:6 * i + 6] = f_all[6 * i:6 * i + 6]
         f_static[6 * i + 2] -= bodies[i].payload
         axle_load[k] = bodies[i].mass * GRAVITY - f_static[6 * i + 2]
     return {"coords": coords, "G": g, "Minv": 1.0 / mass, "K": k_total, "C": c6, "F0": f_static,

@@ -17,7 +17,7 @@ from pathlib import Path
 _PACKAGE = Path(__file__).resolve().parent.parent
 # every module that defines compiled functions (they call one another across these files)
 COMPILED_SOURCES = ("solvers/_loop.py", "control/cascade.py", "control/limits.py", "models/elements.py", "rail/_kernels.py",
-                    "rail/tangential.py", "multibody/_kernel.py", "multibody/kinematics.py")
+                    "rail/tangential.py", "rail/_vehicle_kernel.py", "multibody/_kernel.py", "multibody/kinematics.py")
 
 
 def cache_folder() -> Path:
