@@ -127,6 +127,13 @@ def build_system(case: Case) -> System:
             if getattr(error, "key_problems", None):
                 raise CaseError([case.problem(path, message) for path, message in error.key_problems]) from None
             raise
+    if case.model.type == "rail_vehicle":
+        from .errors import CaseError, DataError
+
+        try:
+            return build_from_spec(case.model, resolve=case.resolve)
+        except (DataError, ValueError) as error:
+            raise CaseError([case.problem("model.contact", str(error))]) from None
     return build_from_spec(case.model)
 
 
@@ -427,9 +434,18 @@ def _kinematics(case: Case, system: System, spec, earlier: dict):
                               all_solutions=spec.all)
 
 
+def _critical_speed(case: Case, system: System, spec, earlier: dict):
+    from .rail.stability import critical_speed_analysis
+
+    if case.model.type != "rail_vehicle":
+        raise AnalysisError("critical_speed needs a rail vehicle (model type rail_vehicle)")
+    return critical_speed_analysis(system, spec)
+
+
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
 ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
     "kinematics": _kinematics,
+    "critical_speed": _critical_speed,
     "modal": _modal,
     "reduce": _reduce,
     "frequency": _frequency,

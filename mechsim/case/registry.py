@@ -54,6 +54,7 @@ def _builtin() -> None:
     register_kind(ModelKind("second_order", SecondOrderModelSpec, checks.check_model_file, simulates=False, second_order=True))
     # the 3-D kinds register themselves with their builders (mechsim.models.register)
     from ..models import multibody  # noqa: F401
+    from ..models import rail_vehicle  # noqa: F401
 
 
 _builtin()

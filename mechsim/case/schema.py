@@ -894,6 +894,9 @@ class TorqueSpeedSpec:
 
 
 # --------------------------------------------------------------------------- analyses
+from .rail_vehicle import CriticalSpeedSpec  # noqa: E402  (the rail vehicle's analysis, with its model kind)
+
+
 @dataclass(frozen=True, kw_only=True)
 class ModalSpec:
     """Modal analysis: undamped modes from K*phi = omega^2*M*phi, damped modes from the state matrix."""
@@ -977,6 +980,8 @@ class AnalysesSpec:
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
     identify: IdentifySpec | None = spec("Physical parameters from the measurement (`mechsim identify`).", default=None)
     kinematics: KinematicsSpec | None = spec("Stewart platform kinematics.", default=None)
+    critical_speed: CriticalSpeedSpec | None = spec("Hunting stability of a rail vehicle: eigenvalues vs speed, "
+                                                    "critical speeds (`mechsim critical-speed`).", default=None)
 
 
 # --------------------------------------------------------------------------- measurement

@@ -37,6 +37,7 @@ def register(model_type: str, *, spec: type | None = None, check: Callable | Non
 def build_system(model_spec, **inputs):
     """Build the System a case's ``model`` section describes."""
     from . import drivetrain, multibody, second_order, statespace  # noqa: F401  (register "lumped", "multibody", "stewart", "second_order", "state_space")
+    from . import rail_vehicle  # noqa: F401  (registers "rail_vehicle")
 
     try:
         builder = _BUILDERS[model_spec.type]

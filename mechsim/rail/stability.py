@@ -1,0 +1,279 @@
+r"""Hunting stability of a rail vehicle: eigenvalues vs speed, linear and non-linear critical speed.
+
+Linear: the vehicle with the linear contact (an equivalent cone,
+:class:`~mechsim.rail.vehicle.ConicalContact`) and Kalker's linear creep is linearised about
+straight-track centring at each speed; the least-damped eigenvalue ``s = sigma + j omega`` (largest
+real part) is followed over the speeds. The **linear critical speed** is the lowest speed where
+its real part crosses zero, located by Brent's method between the scanned speeds that bracket the
+sign change; the **hunting frequency** is ``omega / 2 pi`` there. Damping ratio
+``zeta = -sigma / |s|``.
+
+Non-linear (by simulation with the vehicle's own contact and creep law): at each speed the
+leading wheelset is displaced laterally and released; the run is **unstable** when the largest
+lateral excursion of any wheelset in the last ``window`` seconds is at least ``growth`` times that
+in the first window after release (a growing or sustained oscillation), **stable** when it
+decays below that. Bisection between a stable and an unstable speed gives the **non-linear
+critical speed** (for the chosen disturbance: a larger one finds a lower speed on a subcritical
+branch) to ``tolerance``. The amplitudes of the runs give the bifurcation diagram (limit-cycle
+amplitude vs speed, the last window's largest excursion).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .vehicle import RailVehicle
+
+__all__ = ["LinearStability", "NonlinearStability", "CriticalSpeedResult", "linear_stability",
+           "nonlinear_critical_speed", "simulate_vehicle"]
+
+
+@dataclass(frozen=True)
+class LinearStability:
+    """Eigenvalues of the linearised vehicle over speed.
+
+    ``speeds`` (m/s); ``eigenvalues`` (n_speeds, n_states) complex (1/s), each row sorted by
+    descending real part; ``least_damped`` the first column; ``critical_speed`` (m/s, None if
+    the real part stays negative over the range) with ``hunting_frequency`` (Hz) and
+    ``critical_eigenvalue``; ``conicity`` of the linear contact used.
+    """
+
+    speeds: np.ndarray
+    eigenvalues: np.ndarray
+    critical_speed: float | None
+    hunting_frequency: float | None
+    critical_eigenvalue: complex | None
+    conicity: float
+    notes: tuple[str, ...] = ()
+
+    @property
+    def least_damped(self) -> np.ndarray:
+        return self.eigenvalues[:, 0]
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Damping ratio of the least-damped eigenvalue at each speed."""
+        s = self.least_damped
+        return -s.real / np.maximum(np.abs(s), 1e-300)
+
+    def eigenvalue_records(self) -> list[dict]:
+        """Every eigenvalue with ``imag >= 0`` at every speed: speed_m_s, real, imag, damping_ratio."""
+        out = []
+        for v, row in zip(self.speeds, self.eigenvalues):
+            for s in row:
+                if s.imag >= 0:
+                    out.append({"speed_m_s": float(v), "real": float(s.real), "imag": float(s.imag),
+                                "damping_ratio": float(-s.real / abs(s)) if abs(s) > 0 else 0.0})
+        return out
+
+    def to_dict(self) -> dict:
+        return {"speeds_m_s": self.speeds.tolist(), "least_damped_real": self.least_damped.real.tolist(),
+                "least_damped_imag": self.least_damped.imag.tolist(), "damping_ratio": self.damping_ratios.tolist(),
+                "critical_speed_m_s": self.critical_speed, "hunting_frequency_hz": self.hunting_frequency,
+                "conicity": self.conicity, "notes": list(self.notes)}
+
+    def to_pandas(self):
+        import pandas as pd
+
+        return pd.DataFrame({"speed_m_s": self.speeds, "real_1_s": self.least_damped.real,
+                             "imag_rad_s": self.least_damped.imag, "damping_ratio": self.damping_ratios})
+
+
+def _sorted_eigenvalues(vehicle: RailVehicle) -> np.ndarray:
+    s = np.linalg.eigvals(vehicle.linearize().a)
+    return s[np.argsort(-s.real, kind="stable")]
+
+
+def linear_stability(vehicle: RailVehicle, speeds, linear_contact) -> LinearStability:
+    """Eigenvalues of ``vehicle`` with ``linear_contact`` and linear creep at each of ``speeds``
+    (m/s, ascending); the linear critical speed by Brent's method on the largest real part."""
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
+        raise ValueError("speeds must be at least two ascending values above 0 m/s")
+
+    def at(v):
+        return vehicle.at_speed(v, creep_law="linear", contact=linear_contact)
+
+    eig = np.array([_sorted_eigenvalues(at(v)) for v in speeds])
+    growth = eig[:, 0].real
+    notes = []
+    critical = frequency = eigenvalue = None
+    if growth[0] >= 0:
+        notes.append(f"unstable already at the lowest speed {speeds[0]:g} m/s (largest real part {growth[0]:.3g} 1/s)")
+    else:
+        up = np.flatnonzero(growth >= 0)
+        if len(up):
+            k = int(up[0])
+
+            def g(v):
+                return float(_sorted_eigenvalues(at(v))[0].real)
+
+            critical = float(brentq(g, speeds[k - 1], speeds[k], xtol=1e-6, rtol=1e-10))
+            s = _sorted_eigenvalues(at(critical))[0]
+            eigenvalue = complex(s)
+            frequency = float(abs(s.imag) / (2 * math.pi))
+            if abs(s.imag) < 1e-6:
+                notes.append("the eigenvalue crossing zero is real: a divergence, not hunting")
+        else:
+            notes.append(f"stable over the whole range (up to {speeds[-1]:g} m/s)")
+    return LinearStability(speeds, eig, critical, frequency, eigenvalue, float(linear_contact.conicity), tuple(notes))
+
+
+# ------------------------------------------------------------------------ simulation
+def simulate_vehicle(vehicle: RailVehicle, x0, duration: float, step: float, record_every: int = 10):
+    """Fixed-step classical Runge-Kutta (4th order) from ``x0`` over ``duration`` (s).
+
+    Returns ``(t, x)`` recorded every ``record_every`` steps. Raises ``FloatingPointError`` if
+    the state leaves the finite numbers (a step too long for the creep damping ``f22 / (m V)``).
+    """
+    n = int(math.ceil(duration / step))
+    x = np.array(x0, dtype=float)
+    f = vehicle.rhs
+    ts, xs = [0.0], [x.copy()]
+    for k in range(1, n + 1):
+        k1 = f(0.0, x)
+        k2 = f(0.0, x + 0.5 * step * k1)
+        k3 = f(0.0, x + 0.5 * step * k2)
+        k4 = f(0.0, x + step * k3)
+        x = x + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if k % record_every == 0 or k == n:
+            if not np.all(np.isfinite(x)):
+                raise FloatingPointError(f"the simulation diverged at t = {k * step:.4g} s (step {step:g} s too long?)")
+            ts.append(k * step)
+            xs.append(x.copy())
+    return np.array(ts), np.array(xs)
+
+
+@dataclass(frozen=True)
+class NonlinearRun:
+    speed: float
+    first_amplitude: float  # m, largest wheelset lateral excursion in the first window
+    last_amplitude: float  # m, in the last window
+    unstable: bool
+
+
+@dataclass(frozen=True)
+class NonlinearStability:
+    """Bisection on decay or growth of a lateral disturbance (module notes)."""
+
+    critical_speed: float | None
+    disturbance: float
+    duration: float
+    step: float
+    runs: tuple[NonlinearRun, ...]
+    notes: tuple[str, ...] = ()
+
+    def bifurcation(self) -> tuple[np.ndarray, np.ndarray]:
+        """Speeds (m/s) and last-window amplitudes (m) of the runs, by speed."""
+        runs = sorted(self.runs, key=lambda r: r.speed)
+        return np.array([r.speed for r in runs]), np.array([r.last_amplitude for r in runs])
+
+    def to_dict(self) -> dict:
+        return {"critical_speed_m_s": self.critical_speed, "disturbance_m": self.disturbance,
+                "duration_s": self.duration, "step_s": self.step,
+                "runs": [{"speed_m_s": r.speed, "first_amplitude_m": r.first_amplitude,
+                          "last_amplitude_m": r.last_amplitude, "unstable": r.unstable} for r in self.runs],
+                "notes": list(self.notes)}
+
+
+def _run(vehicle: RailVehicle, speed, disturbance, duration, step, window, growth) -> NonlinearRun:
+    v = vehicle.at_speed(speed)
+    x0 = v.rest_state()
+    x0[v.coordinate(v.wheelset_names[0], "y")] = disturbance
+    t, x = simulate_vehicle(v, x0, duration, step)
+    cols = [v.coordinate(w, "y") for w in v.wheelset_names]
+    lateral = np.abs(x[:, cols]).max(axis=1)
+    first = float(lateral[(t > 0.5 * window) & (t <= 1.5 * window)].max())
+    last = float(lateral[t >= t[-1] - window].max())
+    return NonlinearRun(float(speed), first, last, bool(last >= growth * first))
+
+
+def nonlinear_critical_speed(vehicle: RailVehicle, low: float, high: float, *, disturbance: float = 5e-3,
+                             duration: float = 8.0, step: float = 5e-4, window: float = 1.0, growth: float = 0.5,
+                             tolerance: float = 0.5) -> NonlinearStability:
+    """Bisection between ``low`` and ``high`` (m/s) on the decay of a ``disturbance`` (m) of the
+    leading wheelset (module notes); ``growth``: the last-window amplitude over the first one at
+    or above which a run counts as unstable (0.5: an oscillation that holds on)."""
+    runs = []
+
+    def run(v):
+        r = _run(vehicle, v, disturbance, duration, step, window, growth)
+        runs.append(r)
+        return r
+
+    notes = []
+    lo, hi = run(low), run(high)
+    if lo.unstable:
+        notes.append(f"unstable already at the lower speed {low:g} m/s")
+        return NonlinearStability(None, disturbance, duration, step, tuple(runs), tuple(notes))
+    if not hi.unstable:
+        notes.append(f"stable up to the upper speed {high:g} m/s")
+        return NonlinearStability(None, disturbance, duration, step, tuple(runs), tuple(notes))
+    a, b = low, high
+    while b - a > tolerance:
+        mid = 0.5 * (a + b)
+        if run(mid).unstable:
+            b = mid
+        else:
+            a = mid
+    return NonlinearStability(0.5 * (a + b), disturbance, duration, step, tuple(runs), tuple(notes))
+
+
+@dataclass(frozen=True)
+class CriticalSpeedResult:
+    """The ``critical_speed`` analysis of a rail-vehicle case."""
+
+    linear: LinearStability
+    nonlinear: NonlinearStability | None
+    notes: tuple[str, ...] = field(default=())
+
+    def document(self, case_name: str) -> dict:
+        """The ``--json`` document of issue 14."""
+        return {"case": case_name, "linear_critical_speed_m_s": self.linear.critical_speed,
+                "hunting_frequency_hz": self.linear.hunting_frequency,
+                "nonlinear_critical_speed_m_s": None if self.nonlinear is None else self.nonlinear.critical_speed,
+                "eigenvalues": self.linear.eigenvalue_records()}
+
+    def to_dict(self) -> dict:
+        return {"linear": self.linear.to_dict(), "nonlinear": None if self.nonlinear is None else self.nonlinear.to_dict(),
+                "notes": list(self.notes)}
+
+    def to_pandas(self):
+        return self.linear.to_pandas()
+
+
+def critical_speed_analysis(vehicle: RailVehicle, spec) -> CriticalSpeedResult:
+    """The ``analyses.critical_speed`` of a case (:class:`~mechsim.case.rail_vehicle.CriticalSpeedSpec`)
+    on ``vehicle``: the linear contact is the vehicle's cone, or the table's equivalent cone at
+    ``spec.amplitude`` (EN 15302 harmonic conicity, unless ``spec.conicity`` is given)."""
+    from .conicity import equivalent_conicity
+    from .vehicle import ConicalContact, TableContact
+
+    contact = vehicle.contact
+    notes = []
+    if isinstance(contact, TableContact):
+        table = contact.table
+        if spec.conicity is not None:
+            lam = float(spec.conicity)
+            notes.append(f"linearised with the case's conicity {lam:.4g}")
+        else:
+            lam = float(equivalent_conicity(table.grid, table.column("delta_r"), [spec.amplitude]).tan_gamma_e[0])
+            notes.append(f"linearised with the table's equivalent conicity {lam:.4g} at {spec.amplitude * 1e3:g} mm "
+                         "(EN 15302 harmonic)")
+        linear_contact = contact.linear(spec.amplitude, lam)
+    else:
+        linear_contact = contact if spec.conicity is None else replace(contact, conicity=float(spec.conicity))
+    speeds = np.linspace(spec.speeds[0], spec.speeds[1], spec.points)
+    linear = linear_stability(vehicle, speeds, linear_contact)
+    nonlinear = None
+    if spec.nonlinear is not None:
+        n = spec.nonlinear
+        nonlinear = nonlinear_critical_speed(vehicle, n.low, n.high, disturbance=n.disturbance, duration=n.duration,
+                                             step=n.step, tolerance=n.tolerance)
+    else:
+        notes.append("non-linear critical speed not asked for (analyses.critical_speed.nonlinear)")
+    return CriticalSpeedResult(linear, nonlinear, tuple(notes))
