@@ -56,7 +56,7 @@ if TYPE_CHECKING:
     from .reduction.base import ReductionResult
 
 __all__ = ["Case", "load_case", "case_from_text", "run_case", "build_system", "simulate", "modal_analysis", "reduce",
-           "frequency_analysis", "tune", "compare", "identify", "kinematics", "write_outputs"]
+           "frequency_analysis", "tune", "compare", "identify", "kinematics", "critical_speed", "write_outputs"]
 
 
 def _case(case: Case | str | os.PathLike) -> Case:
@@ -203,6 +203,29 @@ def identify(case: Case | str | os.PathLike, *, method: str | None = None, frict
     if case.analyses.identify is None:
         raise CaseError([case.problem("analyses", "the case has no analyses.identify section")])
     return run_analysis("identify", case, build(case), case.analyses.identify, method=method, friction=friction)
+
+
+def critical_speed(case: Case | str | os.PathLike, *, nonlinear: bool | None = None):
+    """Hunting stability of the case's rail vehicle (its ``analyses.critical_speed``, defaults if
+    absent): eigenvalues vs speed, linear critical speed and hunting frequency, and with
+    ``nonlinear`` (default: as the case says) the non-linear critical speed by simulation.
+    Returns a :class:`~mechsim.rail.stability.CriticalSpeedResult`."""
+    import dataclasses
+
+    from .case.rail_vehicle import CriticalSpeedSpec
+    from .pipeline import build_system as build
+    from .pipeline import run_analysis
+
+    case = _case(case)
+    spec = case.analyses.critical_speed or CriticalSpeedSpec()
+    if nonlinear is False:
+        spec = dataclasses.replace(spec, nonlinear=None)
+    elif nonlinear and spec.nonlinear is None:
+        from .errors import CaseError
+
+        raise CaseError([case.problem("analyses.critical_speed", "the non-linear critical speed needs "
+                                      "analyses.critical_speed.nonlinear (low and high speeds)")])
+    return run_analysis("critical_speed", case, build(case), spec)
 
 
 def kinematics(case: Case | str | os.PathLike, *, pose=None, lengths=None, all_solutions: bool | None = None) -> KinematicsResult:

@@ -25,6 +25,7 @@ from .errors import run_guarded  # noqa: E402
 COMMANDS = {
     "validate": "mechsim.cli.validate:validate",
     "batch": "mechsim.cli.batch:batch",
+    "critical-speed": "mechsim.cli.critical_speed:critical_speed",
     "frequency": "mechsim.cli.frequency:frequency",
     "identify": "mechsim.cli.identify:identify",
     "kinematics": "mechsim.cli.kinematics:kinematics",
@@ -45,6 +46,7 @@ Examples:
   mechsim run cases/sicomat_5m4s.yaml -o output/5m4s
   mechsim simulate cases/emps.yaml --json
   mechsim kinematics cases/stewart_dietmaier.yaml --all
+  mechsim critical-speed cases/rail_manchester_straight.yaml --linear-only --json
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
   mechsim identify cases/emps_identify.yaml -o output/emps_identified.yaml
   mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600

@@ -275,5 +275,5 @@ def critical_speed_analysis(vehicle: RailVehicle, spec) -> CriticalSpeedResult:
         nonlinear = nonlinear_critical_speed(vehicle, n.low, n.high, disturbance=n.disturbance, duration=n.duration,
                                              step=n.step, tolerance=n.tolerance)
     else:
-        notes.append("non-linear critical speed not asked for (analyses.critical_speed.nonlinear)")
+        notes.append("non-linear critical speed not computed (no analyses.critical_speed.nonlinear, or --linear-only)")
     return CriticalSpeedResult(linear, nonlinear, tuple(notes))

@@ -338,6 +338,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         figures=figures,
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
+        critical_speed=case_result.results.get("critical_speed"),
         failed=case_result.failed,
     )
 
@@ -353,6 +354,14 @@ def build_figures(case_result) -> dict[str, list[str]]:
         out.setdefault(name, []).extend(fig.to_svg(figure) for figure in figures)
 
     results = case_result.results
+    critical = results.get("critical_speed")
+    if critical is not None:
+        from . import rail_figures
+
+        add("rail_root_locus", rail_figures.root_locus(critical))
+        add("rail_damping", rail_figures.damping_vs_speed(critical))
+        if critical.nonlinear is not None and critical.nonlinear.runs:
+            add("rail_bifurcation", rail_figures.bifurcation_points(critical))
     modal = results.get("modal")
     first_mode = None
     if modal is not None and len(modal.modes) > 0:
