@@ -369,6 +369,15 @@ class RailVehicle(SmoothSystem):
                     out.append(SignalInfo(f"{w}.{side}.{name}", unit, text.format(side=side, w=w)))
         return tuple(out)
 
+    @property
+    def linear(self):
+        """Model reduction and the loop analyses need inputs and outputs to keep; a rail vehicle on
+        straight track has no inputs, so they do not apply (modal analysis and critical_speed do)."""
+        from ..errors import AnalysisError
+
+        raise AnalysisError("a rail vehicle has no inputs, so model reduction and loop analyses do not apply to it; "
+                            "use modal analysis or analyses.critical_speed")
+
     def at_speed(self, speed: float, *, creep_law: str | None = None, contact: Contact | None = None) -> RailVehicle:
         """The same vehicle at another speed (and creep law or contact)."""
         return replace(self, speed=float(speed), creep_law=creep_law or self.creep_law,
