@@ -125,27 +125,9 @@ def linear_stability(vehicle: RailVehicle, speeds, linear_contact) -> LinearStab
 
 # ------------------------------------------------------------------------ simulation
 def simulate_vehicle(vehicle: RailVehicle, x0, duration: float, step: float, record_every: int = 10):
-    """Fixed-step classical Runge-Kutta (4th order) from ``x0`` over ``duration`` (s).
-
-    Returns ``(t, x)`` recorded every ``record_every`` steps. Raises ``FloatingPointError`` if
-    the state leaves the finite numbers (a step too long for the creep damping ``f22 / (m V)``).
-    """
-    n = int(math.ceil(duration / step))
-    x = np.array(x0, dtype=float)
-    f = vehicle.rhs
-    ts, xs = [0.0], [x.copy()]
-    for k in range(1, n + 1):
-        k1 = f(0.0, x)
-        k2 = f(0.0, x + 0.5 * step * k1)
-        k3 = f(0.0, x + 0.5 * step * k2)
-        k4 = f(0.0, x + step * k3)
-        x = x + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        if k % record_every == 0 or k == n:
-            if not np.all(np.isfinite(x)):
-                raise FloatingPointError(f"the simulation diverged at t = {k * step:.4g} s (step {step:g} s too long?)")
-            ts.append(k * step)
-            xs.append(x.copy())
-    return np.array(ts), np.array(xs)
+    """``(t, x)`` of :meth:`RailVehicle.simulate` (compiled fixed-step RK4)."""
+    t, x, _ = vehicle.simulate(x0, duration, step, record_every)
+    return t, x
 
 
 @dataclass(frozen=True)

@@ -40,11 +40,12 @@ from typing import Literal, Sequence
 import numpy as np
 
 from ..models.system import SignalInfo, SmoothSystem
-from ._vehicle_kernel import N_OUT, OUT_FIELDS, wheelset_forces
+from ._vehicle_kernel import CONTACT_COLUMNS, N_OUT, OUT_FIELDS, cone_row, rk4_loop, vehicle_rhs
+from ._vehicle_kernel import table_row as kernel_table_row
 from .tables import ContactTable
 
 __all__ = ["RigidBodySpec", "SpringDamper", "MaxwellElement", "BumpStop", "ConicalContact", "TableContact",
-           "RailVehicle", "single_wheelset", "GRAVITY", "GROUND", "SUSPENDED_DOFS", "WHEELSET_DOFS"]
+           "RailVehicle", "Track", "curve_track", "single_wheelset", "GRAVITY", "GROUND", "SUSPENDED_DOFS", "WHEELSET_DOFS"]
 
 GRAVITY = 9.81
 GROUND = "ground"  # the frame moving along the track: an element end on it does not move
@@ -203,21 +204,22 @@ class ConicalContact:
     def nominal_radius(self) -> float:
         return self.radius
 
+    def kernel_args(self):
+        """(contact_kind, cone, grid, values) of the compiled right-hand side."""
+        cone = np.array([self.conicity, self.radius, self.half_distance, self.epsilon, self.sigma, self.gamma0,
+                         *self.creep], dtype=float)
+        return 0, cone, np.zeros(2), np.zeros((2, CONTACT_COLUMNS))
+
     def at(self, y: float) -> ContactValues:
-        lam, e = self.conicity, self.half_distance
-        eps_e, sig_e = self.epsilon / e, self.sigma / e
-        f = np.array(self.creep, dtype=float)
-        roll = sig_e * y
-        r = np.array([self.radius + lam * y, self.radius - lam * y])
-        cp, sp = math.cos(roll), math.sin(roll)
-        # the points of the wheels' tape circles on the rolled axle: e a - r b, a = (0, cos, sin),
-        # b = (0, -sin, cos) (so that the rolling speed there is (V / r0) r exactly)
-        return ContactValues(
-            z=0.0, roll=roll, dz=0.0, droll=sig_e, radius=r,
-            angle=np.array([self.gamma0 + eps_e * y, self.gamma0 - eps_e * y]),
-            point_y=np.array([y + e * cp + r[0] * sp, y - e * cp + r[1] * sp]),
-            point_z=np.array([e * sp - r[0] * cp, -e * sp - r[1] * cp]),
-            f=np.vstack([f, f]))
+        _, cone, _, _ = self.kernel_args()
+        row = np.empty(CONTACT_COLUMNS)
+        cone_row(float(y), cone[0], cone[1], cone[2], cone[3], cone[4], cone[5], cone[6:10], row)
+        return _values(row)
+
+
+def _values(row) -> ContactValues:
+    return ContactValues(z=row[0], roll=row[1], dz=row[2], droll=row[3], radius=row[4:6].copy(), angle=row[6:8].copy(),
+                         point_y=row[8:10].copy(), point_z=row[10:12].copy(), f=row[12:20].reshape(2, 4).copy())
 
 
 _TABLE_FIELDS = ("rolling_radius", "contact_angle", "y", "z", "f11", "f22", "f23", "f33")
@@ -248,13 +250,24 @@ class TableContact:
             raise ValueError(f"contact table from {t.source}: {need[j]} is not finite at y = {t.grid[i]:.6g} m")
         dz = np.gradient(t.column("z"), t.grid)
         droll = np.gradient(t.column("roll"), t.grid)
-        values = np.column_stack([cols, dz, droll])
         z0 = float(np.interp(0.0, t.grid, t.column("z")))
         r0 = 0.5 * float(np.interp(0.0, t.grid, t.column("left0_rolling_radius"))
                          + np.interp(0.0, t.grid, t.column("right0_rolling_radius")))
-        object.__setattr__(self, "_values", values)
+
+        def col(name):
+            return t.column(name)
+
+        values = np.column_stack(
+            [col("z") - z0, col("roll"), dz, droll]
+            + [col(f"{side}0_{name}") - (z0 if name == "z" else 0.0) for name in ("rolling_radius", "contact_angle", "y", "z")
+               for side in ("left", "right")]
+            + [col(f"{side}0_{f}") for side in ("left", "right") for f in ("f11", "f22", "f23", "f33")])
+        object.__setattr__(self, "_values", np.ascontiguousarray(values))
         object.__setattr__(self, "_z0", z0)
         object.__setattr__(self, "_r0", r0)
+
+    def kernel_args(self):
+        return 1, np.zeros(10), self.table.grid, self._values
 
     @property
     def nominal_radius(self) -> float:
@@ -270,18 +283,9 @@ class TableContact:
         return float(self.table.grid[0]), float(self.table.grid[-1])
 
     def at(self, y: float) -> ContactValues:
-        g = self.table.grid
-        v = self._values
-        k = int(np.clip(np.searchsorted(g, y) - 1, 0, len(g) - 2))
-        w = min(max((y - g[k]) / (g[k + 1] - g[k]), 0.0), 1.0)
-        row = v[k] + w * (v[k + 1] - v[k])
-        n = len(_TABLE_FIELDS)
-        left, right = row[2:2 + n], row[2 + n:2 + 2 * n]
-        return ContactValues(
-            z=row[0] - self._z0, roll=row[1], dz=row[-2], droll=row[-1],
-            radius=np.array([left[0], right[0]]), angle=np.array([left[1], right[1]]),
-            point_y=np.array([left[2], right[2]]), point_z=np.array([left[3], right[3]]) - self._z0,
-            f=np.array([left[4:8], right[4:8]]))
+        row = np.empty(CONTACT_COLUMNS)
+        kernel_table_row(self.table.grid, self._values, float(y), row)
+        return _values(row)
 
     def linear(self, amplitude: float, conicity: float) -> ConicalContact:
         """The equivalent cone about ``y = 0`` for linearisation: ``lambda = conicity`` (the EN
@@ -297,6 +301,46 @@ class TableContact:
 
 
 Contact = ConicalContact | TableContact
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """Track alignment vs distance: curvature (1/m, positive to the left) and cant (rad, the roll
+    of the track plane, positive lifting the left rail) linear between the rows of ``table``
+    (n, 3): ``s`` (m, ascending), ``kappa``, ``cant``; held beyond its ends. Build it with
+    :func:`curve_track`."""
+
+    table: np.ndarray
+
+    def __post_init__(self):
+        t = np.ascontiguousarray(self.table, dtype=float)
+        if t.ndim != 2 or t.shape[1] != 3 or len(t) < 1 or np.any(np.diff(t[:, 0]) < 0):
+            raise ValueError("a track table has rows (s, curvature, cant) with ascending s")
+        object.__setattr__(self, "table", t)
+
+    def at(self, s: float) -> tuple[float, float]:
+        """(curvature, cant) at ``s`` (m)."""
+        return float(np.interp(s, self.table[:, 0], self.table[:, 1])), float(np.interp(s, self.table[:, 0], self.table[:, 2]))
+
+
+def curve_track(*, radius: float, cant: float, transition: float, straight: float = 50.0, length: float = 1000.0,
+                direction: Literal["left", "right"] = "left", start: float = 0.0) -> Track:
+    """Straight for ``straight`` m (from ``start``, the vehicle centre's distance at t = 0), a
+    transition of ``transition`` m (curvature and cant linear: a clothoid with a linear ramp),
+    then the circular curve of ``radius`` (m) with ``cant`` (rad, towards the centre) for
+    ``length`` m."""
+    if not radius > 0 or transition < 0 or straight < 0 or length <= 0:
+        raise ValueError("radius and length must be > 0, transition and straight >= 0")
+    sign = 1.0 if direction == "left" else -1.0
+    k, c = sign / radius, -sign * abs(cant)  # cant lifts the outer rail: the right one in a left curve
+    s0 = start + straight
+    rows = [(start - 1e3, 0.0, 0.0), (s0, 0.0, 0.0)]
+    if transition > 0:
+        rows.append((s0 + transition, k, c))
+    else:
+        rows.append((s0 + 1e-6, k, c))
+    rows.append((rows[-1][0] + length, k, c))
+    return Track(np.array(rows))
 
 
 # ----------------------------------------------------------------------------------- the vehicle
@@ -325,6 +369,7 @@ class RailVehicle(SmoothSystem):
     creep_law: Literal["shen_hedrick_elkins", "linear"] = "shen_hedrick_elkins"
     friction: float = 0.3
     name: str = "rail_vehicle"
+    track: "Track | None" = None
     _m: dict = field(init=False, repr=False)
 
     inputs = ()
@@ -357,11 +402,13 @@ class RailVehicle(SmoothSystem):
     def outputs(self) -> tuple[SignalInfo, ...]:
         out = []
         what = {"normal_force": ("N", "normal force on the {side} wheel of {w}"),
-                "lateral_force": ("N", "lateral force (Y, track frame, to the left) of the {side} rail on the wheel of {w}"),
+                "lateral_force": ("N", "lateral force Y (track frame, to the left) of the {side} rail on the wheel of {w}"),
+                "vertical_force": ("N", "vertical force Q (track frame, up) of the {side} rail on the wheel of {w}"),
                 "creep_longitudinal": ("N", "longitudinal creep force on the {side} wheel of {w}"),
                 "creep_lateral": ("N", "lateral creep force on the {side} wheel of {w} (contact plane, leaning left)"),
                 "creepage_longitudinal": ("1", "longitudinal creepage xi, {side} wheel of {w}"),
-                "creepage_lateral": ("1", "lateral creepage eta, {side} wheel of {w}")}
+                "creepage_lateral": ("1", "lateral creepage eta, {side} wheel of {w}"),
+                "wear_number": ("N", "wear number T gamma (creep work per distance), {side} wheel of {w}")}
         for w in self.wheelset_names:
             for side in ("left", "right"):
                 for name in OUT_FIELDS:
@@ -378,10 +425,12 @@ class RailVehicle(SmoothSystem):
         raise AnalysisError("a rail vehicle has no inputs, so model reduction and loop analyses do not apply to it; "
                             "use modal analysis or analyses.critical_speed")
 
-    def at_speed(self, speed: float, *, creep_law: str | None = None, contact: Contact | None = None) -> RailVehicle:
-        """The same vehicle at another speed (and creep law or contact)."""
+    def at_speed(self, speed: float, *, creep_law: str | None = None, contact: Contact | None = None,
+                 track: "Track | None | bool" = False) -> RailVehicle:
+        """The same vehicle at another speed (and creep law, contact or track: None straight)."""
         return replace(self, speed=float(speed), creep_law=creep_law or self.creep_law,
-                       contact=contact if contact is not None else self.contact)
+                       contact=contact if contact is not None else self.contact,
+                       track=self.track if track is False else track)
 
     @property
     def n_dof(self) -> int:
@@ -404,55 +453,48 @@ class RailVehicle(SmoothSystem):
         return self._m["axle_load"].copy()
 
     # ---------------------------------------------------------------- dynamics
+    def _kernel_args(self) -> tuple:
+        m = self._m
+        kind, cone, grid, values = self.contact.kernel_args()
+        return (float(self.speed), self.creep_law == "shen_hedrick_elkins", float(self.friction), m["sel"], m["K"], m["C"],
+                m["F0"], m["Minv"], m["body_x"], m["body_mass"], m["body_izz"], m["wheelset_index"], m["axle_mass"],
+                m["spin_inertia"], float(self.contact.nominal_radius), float(self.contact.reference_load), kind, cone,
+                grid, values, m["maxwell_matrix"], m["maxwell_k"], m["maxwell_c"], m["bump_matrix"], m["bump_gap"],
+                m["bump_k"], self._track)
+
+    @property
+    def _track(self) -> np.ndarray:
+        return np.zeros((0, 3)) if self.track is None else self.track.table
+
     def rhs(self, t, x, u=(), modes=()):
-        return self._evaluate(x)[0]
+        return self._evaluate(x, t)[0]
 
     def output(self, t, x, u=(), modes=()):
-        return self._evaluate(x)[1]
+        return self._evaluate(x, t)[1]
 
-    def _evaluate(self, x):
-        m = self._m
-        n = len(m["coords"])
-        q, qd, s = x[:n], x[n:2 * n], x[2 * n:]
-        nb = len(self.bodies)
-        big_u = m["G"] @ q  # (6 nb) body coordinates, wheelset z and roll filled below
-        big_ud = m["G"] @ qd
-        contacts = []
-        for w in m["wheelsets"]:
-            c = self.contact.at(big_u[6 * w + 1])
-            contacts.append(c)
-            big_u[6 * w + 2] = c.z
-            big_u[6 * w + 3] = c.roll
-            big_ud[6 * w + 2] = c.dz * big_ud[6 * w + 1]
-            big_ud[6 * w + 3] = c.droll * big_ud[6 * w + 1]
-        force = m["F0"] - m["K"] @ big_u - m["C"] @ big_ud
-        sd = np.zeros(len(m["maxwell"]))
-        for k, (e, row_a, row_b, stiff, damp) in enumerate(m["maxwell_rows"]):
-            d = row_b @ big_u - row_a @ big_u  # relative displacement along the axis
-            f = stiff * (d - s[k])  # tension in the series spring = damper force
-            sd[k] = f / damp
-            force -= f * (row_b - row_a)
-        for row_a, row_b, gap, stiff in m["bumps"]:
-            d = row_b @ big_u - row_a @ big_u
-            excess = abs(d) - gap
-            if excess > 0:
-                f = stiff * excess * math.copysign(1.0, d)
-                force -= f * (row_b - row_a)
-        outputs = np.zeros(N_OUT * len(m["wheelsets"]))
-        r0 = self.contact.nominal_radius
-        n_ref = self.contact.reference_load
-        saturate = self.creep_law == "shen_hedrick_elkins"
-        for i, w in enumerate(m["wheelsets"]):
-            c = contacts[i]
-            j = 6 * w
-            fy, mz = wheelset_forces(self.speed, r0, self.bodies[w].inertia[1], m["axle_mass"][i] * GRAVITY, n_ref,
-                                     self.friction, saturate, big_u[j + 1], big_u[j + 5], big_ud[j + 1], big_ud[j + 5],
-                                     c.z, c.roll, c.dz, c.droll, c.radius, c.angle, c.point_y, c.point_z, c.f,
-                                     force[j + 2], force[j + 3], outputs[N_OUT * i:N_OUT * (i + 1)])
-            force[j + 1] += fy
-            force[j + 5] += mz
-        acc = m["Minv"] * (m["G"].T @ force)
-        return np.concatenate([qd, acc, sd]), outputs
+    def _evaluate(self, x, t=0.0):
+        x = np.ascontiguousarray(x, dtype=float)
+        dx = np.empty(x.size)
+        out = np.empty(N_OUT * len(self._m["wheelsets"]))
+        vehicle_rhs(float(t), x, dx, out, *self._kernel_args())
+        return dx, out
+
+    def simulate(self, x0, duration: float, step: float, record_every: int = 10):
+        """Fixed-step classical Runge-Kutta (order 4, compiled) from ``x0`` over ``duration`` (s).
+
+        Returns ``(t, x, outputs)`` recorded every ``record_every`` steps (and at the start).
+        Raises ``FloatingPointError`` when the state stops being finite (a step too long for
+        the creep damping ``f22 / (m V)``)."""
+        steps = int(math.ceil(duration / step - 1e-9))
+        rows = steps // record_every + 1
+        x0 = np.ascontiguousarray(x0, dtype=float)
+        rec_x = np.zeros((rows, x0.size))
+        rec_out = np.zeros((rows, N_OUT * len(self._m["wheelsets"])))
+        written = rk4_loop(x0, steps, float(step), int(record_every), rec_x, rec_out, *self._kernel_args())
+        if written < rows:
+            raise FloatingPointError(f"the simulation diverged near t = {written * record_every * step:.4g} s "
+                                     f"(step {step:g} s too long for the creep damping?)")
+        return np.arange(rows) * record_every * step, rec_x, rec_out
 
     def rest_state(self) -> np.ndarray:
         return np.zeros(len(self.states))
@@ -584,7 +626,20 @@ def _assemble(vehicle: RailVehicle) -> dict:
         f_static[6 * i:6 * i + 6] = f_all[6 * i:6 * i + 6]
         f_static[6 * i + 2] -= bodies[i].payload
         axle_load[k] = bodies[i].mass * GRAVITY - f_static[6 * i + 2]
-    return {"coords": coords, "G": g, "Minv": 1.0 / mass, "K": k_total, "C": c6, "F0": f_static,
+    nmx = len(maxwell_rows)
+    maxwell_matrix = np.zeros((nmx, 6 * nb))
+    for k, (_, row_a, row_b, _, _) in enumerate(maxwell_rows):
+        maxwell_matrix[k] = row_b - row_a
+    bump_matrix = np.array([row_b - row_a for row_a, row_b, _, _ in bumps]).reshape(len(bumps), 6 * nb)
+    sel = np.array([6 * index[name] + _SIX[d] for name, d in coords], dtype=np.int64)
+    extra = {"sel": sel, "body_x": np.array([b.position[0] for b in bodies], float),
+             "body_mass": np.array([b.mass for b in bodies], float), "body_izz": np.array([b.inertia[2] for b in bodies], float),
+             "wheelset_index": np.array(wheelsets, dtype=np.int64),
+             "spin_inertia": np.array([bodies[i].inertia[1] for i in wheelsets], float),
+             "maxwell_matrix": maxwell_matrix, "maxwell_k": np.array([e.stiffness for e in maxwell], float),
+             "maxwell_c": np.array([e.damping for e in maxwell], float), "bump_matrix": bump_matrix,
+             "bump_gap": np.array([b[2] for b in bumps], float), "bump_k": np.array([b[3] for b in bumps], float)}
+    return {**extra, "coords": coords, "G": g, "Minv": 1.0 / mass, "K": np.ascontiguousarray(k_total), "C": c6, "F0": f_static,
             "maxwell": maxwell, "maxwell_rows": maxwell_rows, "bumps": bumps, "wheelsets": wheelsets,
             "axle_mass": axle_mass, "axle_load": axle_load, "u_static": u_static}
 
