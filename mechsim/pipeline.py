@@ -217,6 +217,15 @@ def _simulate(case: Case, system: System, spec, earlier: dict, progress=None) ->
     names = dict((id(run), name) for name, run in simulation_runs(case.analyses.simulate))
     results = {}
     for index, run in enumerate(runs):
+        if case.model.type == "rail_vehicle":
+            from .rail.vehicle import simulation_result
+
+            target, _, _, _, x0 = simulation_setup(case, system, run, index)
+            name = names.get(id(run)) or run.name or "run"
+            if run.duration is None:
+                raise AnalysisError("simulate: a rail vehicle run needs a duration")
+            results[name] = simulation_result(system, x0, run.duration, run.solver.step or 5e-4, run.output_step, name)
+            continue
         target, controller, reference, disturbances, x0 = simulation_setup(case, system, run, index)
         duration = run.duration
         if duration is None:
@@ -442,10 +451,33 @@ def _critical_speed(case: Case, system: System, spec, earlier: dict):
     return critical_speed_analysis(system, spec)
 
 
+def _curving(case: Case, system: System, spec, earlier: dict):
+    import dataclasses
+
+    from .models.rail_vehicle import contact_model
+    from .rail.curving import CurvingResult, curving_run
+
+    if case.model.type != "rail_vehicle":
+        raise AnalysisError("curving needs a rail vehicle (model type rail_vehicle)")
+    runs = {}
+    for i, run in enumerate(spec.runs):
+        vehicle = system
+        if run.table is not None:
+            contact = dataclasses.replace(case.model.contact, table=run.table)
+            vehicle = system.at_speed(run.speed, contact=contact_model(dataclasses.replace(case.model, contact=contact),
+                                                                       case.resolve))
+        name = run.name or f"curve{i + 1}"
+        runs[name] = curving_run(vehicle, name=name, radius=run.radius, cant=run.cant, speed=run.speed,
+                                 transition=spec.transition, straight=spec.straight, step=spec.step, settle=spec.settle,
+                                 record_every=max(1, round(spec.output_step / spec.step)), direction=run.direction)
+    return CurvingResult(runs)
+
+
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
 ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
     "kinematics": _kinematics,
     "critical_speed": _critical_speed,
+    "curving": _curving,
     "modal": _modal,
     "reduce": _reduce,
     "frequency": _frequency,

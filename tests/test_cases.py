@@ -8,7 +8,8 @@ from tests.conftest import CASES
 
 ALL_CASES = sorted(CASES.glob("*.yaml"))
 # the costliest bundled cases (2-4 s each) run in the full tier only; the others in the default one
-SLOW_CASES = {"sicomat_5m4s_frf_synthetic", "belt_drive", "stewart_bldc", "emps_identify", "rail_manchester_straight"}
+SLOW_CASES = {"sicomat_5m4s_frf_synthetic", "belt_drive", "stewart_bldc", "emps_identify", "rail_manchester_straight",
+              "rail_manchester_curves"}
 
 
 def test_there_are_cases():

@@ -324,6 +324,8 @@ def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None
         ctx.error("analyses.torque_speed", "a torque-speed characteristic needs a motor actuator (dc_motor, bldc or synchronous)")
     if analyses.kinematics is not None and spec.model.type != "stewart":
         ctx.error("analyses.kinematics", f"kinematics is of a Stewart platform (model type stewart), not of a {spec.model.type} model")
+    if analyses.curving is not None and spec.model.type != "rail_vehicle":
+        ctx.error("analyses.curving", f"curving is of a rail vehicle (model type rail_vehicle), not of a {spec.model.type} model")
     if analyses.critical_speed is not None and spec.model.type != "rail_vehicle":
         ctx.error("analyses.critical_speed", f"critical_speed is of a rail vehicle (model type rail_vehicle), not of a {spec.model.type} model")
     runs = analyses.simulate

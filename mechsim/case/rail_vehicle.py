@@ -113,9 +113,55 @@ def check_rail_vehicle_case(case, ctx: Context, base_dir: Path | None) -> None:
                                                        "[f11, f22, f23, f33]")
     if contact.creep_coefficients is not None and any(not f >= 0 for f in contact.creep_coefficients):
         ctx.error("model.contact.creep_coefficients", "creep coefficients must be >= 0")
+    curving = case.analyses.curving
+    if curving is not None and base_dir is not None:
+        for i, run in enumerate(curving.runs):
+            if run.table is not None:
+                target = Path(run.table).expanduser()
+                target = target if target.is_absolute() else base_dir / target
+                if not target.is_file():
+                    ctx.error(f"analyses.curving.runs[{i}].table", f"contact table {target} not found")
+    if curving is not None and model.contact.table is None and any(r.table for r in curving.runs):
+        ctx.error("analyses.curving.runs", "a run's table replaces model.contact.table: give the model a table too")
     cs = case.analyses.critical_speed
     if cs is not None:
         if not cs.speeds[0] < cs.speeds[1]:
             ctx.error("analyses.critical_speed.speeds", f"give the lowest speed first: {cs.speeds}")
         if cs.nonlinear is not None and not cs.nonlinear.low < cs.nonlinear.high:
             ctx.error("analyses.critical_speed.nonlinear", "low must be below high")
+
+
+@dataclass(frozen=True, kw_only=True)
+class CurvingRunSpec:
+    """One curving run: the vehicle at a constant speed from straight track through a transition
+    onto a circular curve with cant."""
+
+    __example__ = "{name: r1200_c40_v30, radius: 1200 m, cant: 0.027875 rad, speed: 30 m/s}"
+
+    name: str | None = spec("Run name.", default=None, default_doc="curve<i>")
+    radius: float = spec("Curve radius [m].", dimension="length", minimum=50.0)
+    cant: float = spec("Cant angle towards the curve centre [rad] (e.g. 40/1435 = 0.027875).", dimension="angle",
+                       default=0.0, minimum=0.0, maximum=0.15)
+    speed: float = spec("Speed [m/s].", dimension="velocity", minimum=0.0, exclusive=True)
+    direction: Literal["left", "right"] = spec("Curve direction.", default="left")
+    table: str | None = spec("Another contact table for this run (e.g. another rail inclination), relative to the case, "
+                             "with the columns and units of model.contact.", default=None,
+                             default_doc="model.contact's")
+
+
+@dataclass(frozen=True, kw_only=True)
+class CurvingSpec:
+    """Curving runs (simulated with the vehicle's contact and creep law, fixed-step RK4): wheelset
+    displacements and yaw, Y, Q, Y/Q and wear numbers on the curve, and the lateral force balance
+    sum Y = M (V^2/R cos c - g sin c)."""
+
+    runs: tuple[CurvingRunSpec, ...] = spec("The runs.")
+    transition: float = spec("Transition length (curvature and cant linear) [m].", dimension="length", default=50.0,
+                             minimum=0.0)
+    straight: float = spec("Straight track before the transition, ahead of the leading wheelset [m].",
+                           dimension="length", default=20.0, minimum=0.0)
+    settle: float = spec("Time on the full curve over which the quasi-static values are averaged [s].",
+                         dimension="time", default=1.0, minimum=0.1)
+    step: float = spec("Integration step [s].", dimension="time", default=5e-4, minimum=0.0, exclusive=True,
+                       maximum=2e-3)
+    output_step: float = spec("Recording interval [s].", dimension="time", default=0.01, minimum=0.0, exclusive=True)

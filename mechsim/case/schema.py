@@ -894,7 +894,7 @@ class TorqueSpeedSpec:
 
 
 # --------------------------------------------------------------------------- analyses
-from .rail_vehicle import CriticalSpeedSpec  # noqa: E402  (the rail vehicle's analysis, with its model kind)
+from .rail_vehicle import CriticalSpeedSpec, CurvingSpec  # noqa: E402  (the rail vehicle's analysis, with its model kind)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -982,6 +982,7 @@ class AnalysesSpec:
     kinematics: KinematicsSpec | None = spec("Stewart platform kinematics.", default=None)
     critical_speed: CriticalSpeedSpec | None = spec("Hunting stability of a rail vehicle: eigenvalues vs speed, "
                                                     "critical speeds (`mechsim critical-speed`).", default=None)
+    curving: CurvingSpec | None = spec("Rail vehicle curving runs: displacements, Y/Q, wear numbers.", default=None)
 
 
 # --------------------------------------------------------------------------- measurement

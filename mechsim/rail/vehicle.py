@@ -665,3 +665,25 @@ def single_wheelset(contact: Contact, *, mass: float, yaw_inertia: float, spin_i
                                            (kx, 0.5 * lateral_stiffness, 0.0), (cx, 0.5 * lateral_damping, 0.0)))
     return RailVehicle((body,), tuple(suspension), contact, speed=speed, creep_law=creep_law, friction=friction,
                        name="wheelset")
+
+
+def simulation_result(vehicle: RailVehicle, x0, duration: float, step: float, output_step: float | None, name: str):
+    """A :class:`~mechsim.analysis.simulate.SimulationResult` of :meth:`RailVehicle.simulate`
+    (compiled fixed-step RK4 of ``step`` s, recorded every ``output_step`` s, default 10 ms):
+    every state and output as a named signal."""
+    import time
+
+    from ..analysis.simulate import Signal, SimulationResult
+
+    every = max(1, round((output_step or 1e-2) / step))
+    start = time.perf_counter()
+    t, x, out = vehicle.simulate(x0, duration, step, every)
+    wall = time.perf_counter() - start
+    signals = {}
+    for i, s in enumerate(vehicle.states):
+        signals[s.name] = Signal(s.name, s.unit, x[:, i], s.description)
+    for i, s in enumerate(vehicle.outputs):
+        signals[s.name] = Signal(s.name, s.unit, out[:, i], s.description)
+    return SimulationResult(name=name, time=t, signals=signals, simulated_time_s=float(t[-1]), wall_time_s=wall,
+                            steps=int(round(duration / step)), events=0, method=f"RK4, fixed step {step:g} s (compiled)",
+                            sample_time=None, substeps=None, integration_time_s=wall)
