@@ -490,7 +490,11 @@ class RailVehicle(SmoothSystem):
         x0 = np.ascontiguousarray(x0, dtype=float)
         rec_x = np.zeros((rows, x0.size))
         rec_out = np.zeros((rows, N_OUT * len(self._m["wheelsets"])))
-        written = rk4_loop(x0, steps, float(step), int(record_every), rec_x, rec_out, *self._kernel_args())
+        try:
+            written = rk4_loop(x0, steps, float(step), int(record_every), rec_x, rec_out, *self._kernel_args())
+        except ZeroDivisionError:  # the geometry degenerated in a diverging run
+            raise FloatingPointError("the simulation diverged (the wheelset geometry degenerated); "
+                                     "the vehicle is unstable or the step too long") from None
         if written < rows:
             raise FloatingPointError(f"the simulation diverged near t = {written * record_every * step:.4g} s "
                                      f"(step {step:g} s too long for the creep damping?)")
