@@ -74,3 +74,21 @@ def bifurcation_points(result):
     axis.set_title(f"bisection runs from a {nl.disturbance * 1e3:g} mm disturbance of the leading wheelset", fontsize=8)
     axis.legend(fontsize=7, loc="best")
     return figure
+
+
+def curving_histories(result, max_runs_per_panel: int = 12):
+    """Leading wheelset's lateral displacement vs time of the curving runs, one panel per radius."""
+    runs = list(result.runs.values())
+    radii = sorted({r.radius for r in runs})
+    figure = free_figure(WIDTH, 2.3 * len(radii) + 0.6)
+    axes = figure.subplots(len(radii), 1, sharex=True, squeeze=False)[:, 0]
+    styles = ["-", "--", ":", "-."]
+    for axis, radius in zip(axes, radii):
+        chosen = [r for r in runs if r.radius == radius][:max_runs_per_panel]
+        for k, r in enumerate(chosen):
+            axis.plot(r.time, 1e3 * r.lateral[:, 0], linewidth=0.8, linestyle=styles[(k // 10) % 4], label=r.name)
+        axis.set_ylabel("y [mm]")
+        axis.set_title(f"R = {radius:g} m: {chosen[0].wheelsets[0]} lateral displacement", fontsize=8)
+        axis.legend(fontsize=5, loc="lower left", ncol=3)
+    axes[-1].set_xlabel("time [s]")
+    return figure

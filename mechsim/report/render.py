@@ -339,6 +339,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
         critical_speed=case_result.results.get("critical_speed"),
+        curving=case_result.results.get("curving"),
         failed=case_result.failed,
     )
 
@@ -362,6 +363,11 @@ def build_figures(case_result) -> dict[str, list[str]]:
         add("rail_damping", rail_figures.damping_vs_speed(critical))
         if critical.nonlinear is not None and critical.nonlinear.runs:
             add("rail_bifurcation", rail_figures.bifurcation_points(critical))
+    curving = results.get("curving")
+    if curving is not None and curving.runs:
+        from . import rail_figures
+
+        add("rail_curving", rail_figures.curving_histories(curving))
     modal = results.get("modal")
     first_mode = None
     if modal is not None and len(modal.modes) > 0:
