@@ -213,77 +213,81 @@ def wheelset_forces(speed, kappa, r0, spin_inertia, weight, side_force, n_ref, m
 
 
 @jit
-def vehicle_rhs(t, x, dx, outputs, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
+def vehicle_rhs(t, x, dx, outputs, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
                 wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values, maxwell_rows,
                 maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track):
-    """``dx = f(t, x)`` of the whole vehicle (module notes); ``outputs`` gets N_OUT per wheelset."""
-    n = sel.shape[0]
-    nb6 = kmat.shape[0]
-    u = np.zeros(nb6)
-    ud = np.zeros(nb6)
-    for j in range(n):
-        u[sel[j]] = x[j]
-        ud[sel[j]] = x[n + j]
+    """``dx = f(t, x)`` of the whole vehicle (module notes); ``outputs`` gets N_OUT per wheelset.
+
+    The suspension acts on the extended coordinates ``e = [q, (z, roll) of each wheelset]``:
+    ``kmat``, ``cmat``, ``f0`` are the suspension's stiffness, damping and static forces in them;
+    ``body_index[b]`` holds the indices in ``e`` of body ``b``'s y, z and yaw (-1: none)."""
     nw = wheelsets.shape[0]
+    n = minv.shape[0]
+    ne = n + 2 * nw
+    e = np.empty(ne)
+    ed = np.empty(ne)
+    for j in range(n):
+        e[j] = x[j]
+        ed[j] = x[n + j]
     rows = np.empty((nw, CONTACT_COLUMNS))
     for i in range(nw):
-        w = wheelsets[i]
-        y = u[6 * w + 1]
+        y = x[wheelsets[i, 0]]
         if contact_kind == 0:
             cone_row(y, cone[0], cone[1], cone[2], cone[3], cone[4], cone[5], cone[6:10], rows[i])
         else:
             table_row(grid, values, y, rows[i])
-        u[6 * w + 2] = rows[i, 0]
-        u[6 * w + 3] = rows[i, 1]
-        ud[6 * w + 2] = rows[i, 2] * ud[6 * w + 1]
-        ud[6 * w + 3] = rows[i, 3] * ud[6 * w + 1]
-    force = f0 - kmat @ u - cmat @ ud
-    nm = maxwell_k.shape[0]
-    for k in range(nm):
+        yd = x[n + wheelsets[i, 0]]
+        e[n + 2 * i] = rows[i, 0]
+        e[n + 2 * i + 1] = rows[i, 1]
+        ed[n + 2 * i] = rows[i, 2] * yd
+        ed[n + 2 * i + 1] = rows[i, 3] * yd
+    force = f0 - kmat @ e - cmat @ ed
+    for k in range(maxwell_k.shape[0]):
         d = 0.0
-        for j in range(nb6):
-            d += maxwell_rows[k, j] * u[j]
+        for j in range(ne):
+            d += maxwell_rows[k, j] * e[j]
         f = maxwell_k[k] * (d - x[2 * n + k])
         dx[2 * n + k] = f / maxwell_c[k]
-        for j in range(nb6):
+        for j in range(ne):
             force[j] -= f * maxwell_rows[k, j]
     for k in range(bump_k.shape[0]):
         d = 0.0
-        for j in range(nb6):
-            d += bump_rows[k, j] * u[j]
+        for j in range(ne):
+            d += bump_rows[k, j] * e[j]
         excess = abs(d) - bump_gap[k]
         if excess > 0.0:
             f = bump_k[k] * excess * (1.0 if d > 0 else -1.0)
-            for j in range(nb6):
+            for j in range(ne):
                 force[j] -= f * bump_rows[k, j]
     # track: body forces of the curve and cant (per body, at its own place along the track)
     nb = body_mass.shape[0]
-    kappa_w = np.zeros(nb)
-    for b in range(nb):
-        kappa, slope, cant = track_at(track, speed * t + body_x[b])
-        kappa_w[b] = kappa
-        if kappa != 0.0 or cant != 0.0:
+    kappa_b = np.zeros(nb)
+    if track.shape[0] > 0:
+        for b in range(nb):
+            kappa, slope, cant = track_at(track, speed * t + body_x[b])
+            kappa_b[b] = kappa
             fy = -GRAVITY * math.sin(cant) - speed * speed * kappa * math.cos(cant)
             fz = -GRAVITY * math.cos(cant) + speed * speed * kappa * math.sin(cant) + GRAVITY
-            force[6 * b + 1] += body_mass[b] * fy
-            force[6 * b + 2] += body_mass[b] * fz
-        force[6 * b + 5] -= body_izz[b] * speed * speed * slope
+            if body_index[b, 0] >= 0:
+                force[body_index[b, 0]] += body_mass[b] * fy
+            if body_index[b, 1] >= 0:
+                force[body_index[b, 1]] += body_mass[b] * fz
+            if body_index[b, 2] >= 0:
+                force[body_index[b, 2]] -= body_izz[b] * speed * speed * slope
     for i in range(nw):
-        w = wheelsets[i]
-        j = 6 * w
-        weight = wheel_mass[i] * GRAVITY
-        fy, mz = wheelset_forces(speed, kappa_w[w], r0, spin_inertia[i], weight, 0.0, n_ref, mu, saturate,
-                                 u[j + 1], u[j + 5], ud[j + 1], ud[j + 5], rows[i], force[j + 2], force[j + 3],
-                                 outputs[i * N_OUT:(i + 1) * N_OUT])
-        force[j + 1] += fy
-        force[j + 5] += mz
+        jy, jpsi, b = wheelsets[i, 0], wheelsets[i, 1], wheelsets[i, 2]
+        fy, mz = wheelset_forces(speed, kappa_b[b], r0, spin_inertia[i], wheel_mass[i] * GRAVITY, 0.0, n_ref, mu,
+                                 saturate, x[jy], x[jpsi], x[n + jy], x[n + jpsi], rows[i], force[n + 2 * i],
+                                 force[n + 2 * i + 1], outputs[i * N_OUT:(i + 1) * N_OUT])
+        force[jy] += fy
+        force[jpsi] += mz
     for j in range(n):
         dx[j] = x[n + j]
-        dx[n + j] = minv[j] * force[sel[j]]
+        dx[n + j] = minv[j] * force[j]
 
 
 @jit
-def rk4_loop(x0, steps, dt, every, rec_x, rec_out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass,
+def rk4_loop(x0, steps, dt, every, rec_x, rec_out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass,
              body_izz, wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values, maxwell_rows,
              maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track):
     """Classical RK4 over ``steps`` steps of ``dt``; every ``every`` steps the state and the
@@ -297,7 +301,7 @@ def rk4_loop(x0, steps, dt, every, rec_x, rec_out, speed, saturate, mu, sel, kma
     k4 = np.empty(m)
     tmp = np.empty(m)
     out = np.empty(rec_out.shape[1])
-    vehicle_rhs(0.0, x, k1, out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
+    vehicle_rhs(0.0, x, k1, out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
                 wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values, maxwell_rows,
                 maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track)
     rec_x[0] = x
@@ -305,22 +309,22 @@ def rk4_loop(x0, steps, dt, every, rec_x, rec_out, speed, saturate, mu, sel, kma
     row = 1
     for step in range(1, steps + 1):
         t = (step - 1) * dt
-        vehicle_rhs(t, x, k1, out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
+        vehicle_rhs(t, x, k1, out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
                     wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values, maxwell_rows,
                     maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track)
         for i in range(m):
             tmp[i] = x[i] + 0.5 * dt * k1[i]
-        vehicle_rhs(t + 0.5 * dt, tmp, k2, out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass,
+        vehicle_rhs(t + 0.5 * dt, tmp, k2, out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass,
                     body_izz, wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values,
                     maxwell_rows, maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track)
         for i in range(m):
             tmp[i] = x[i] + 0.5 * dt * k2[i]
-        vehicle_rhs(t + 0.5 * dt, tmp, k3, out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass,
+        vehicle_rhs(t + 0.5 * dt, tmp, k3, out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass,
                     body_izz, wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values,
                     maxwell_rows, maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track)
         for i in range(m):
             tmp[i] = x[i] + dt * k3[i]
-        vehicle_rhs(t + dt, tmp, k4, out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
+        vehicle_rhs(t + dt, tmp, k4, out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass, body_izz,
                     wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values, maxwell_rows,
                     maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track)
         finite = True
@@ -331,7 +335,7 @@ def rk4_loop(x0, steps, dt, every, rec_x, rec_out, speed, saturate, mu, sel, kma
         if not finite:
             return row
         if step % every == 0:
-            vehicle_rhs(t + dt, x, k1, out, speed, saturate, mu, sel, kmat, cmat, f0, minv, body_x, body_mass,
+            vehicle_rhs(t + dt, x, k1, out, speed, saturate, mu, body_index, kmat, cmat, f0, minv, body_x, body_mass,
                         body_izz, wheelsets, wheel_mass, spin_inertia, r0, n_ref, contact_kind, cone, grid, values,
                         maxwell_rows, maxwell_k, maxwell_c, bump_rows, bump_gap, bump_k, track)
             rec_x[row] = x

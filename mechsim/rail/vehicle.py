@@ -456,8 +456,9 @@ class RailVehicle(SmoothSystem):
     def _kernel_args(self) -> tuple:
         m = self._m
         kind, cone, grid, values = self.contact.kernel_args()
-        return (float(self.speed), self.creep_law == "shen_hedrick_elkins", float(self.friction), m["sel"], m["K"], m["C"],
-                m["F0"], m["Minv"], m["body_x"], m["body_mass"], m["body_izz"], m["wheelset_index"], m["axle_mass"],
+        return (float(self.speed), self.creep_law == "shen_hedrick_elkins", float(self.friction), m["body_index"],
+                m["K_ext"], m["C_ext"], m["F_ext"], m["Minv"], m["body_x"], m["body_mass"], m["body_izz"],
+                m["wheelset_rows"], m["axle_mass"],
                 m["spin_inertia"], float(self.contact.nominal_radius), float(self.contact.reference_load), kind, cone,
                 grid, values, m["maxwell_matrix"], m["maxwell_k"], m["maxwell_c"], m["bump_matrix"], m["bump_gap"],
                 m["bump_k"], self._track)
@@ -635,14 +636,31 @@ def _assemble(vehicle: RailVehicle) -> dict:
     for k, (_, row_a, row_b, _, _) in enumerate(maxwell_rows):
         maxwell_matrix[k] = row_b - row_a
     bump_matrix = np.array([row_b - row_a for row_a, row_b, _, _ in bumps]).reshape(len(bumps), 6 * nb)
-    sel = np.array([6 * index[name] + _SIX[d] for name, d in coords], dtype=np.int64)
-    extra = {"sel": sel, "body_x": np.array([b.position[0] for b in bodies], float),
+    # extended coordinates e = [q, (z, roll) of each wheelset]: the suspension's matrices in them
+    nwh = len(wheelsets)
+    ext = np.zeros((6 * nb, n + 2 * nwh))
+    ext[:, :n] = g
+    for k, i in enumerate(wheelsets):
+        ext[6 * i + 2, n + 2 * k] = 1.0
+        ext[6 * i + 3, n + 2 * k + 1] = 1.0
+    body_index = -np.ones((nb, 3), dtype=np.int64)
+    position = {c: j for j, c in enumerate(coords)}
+    for i, b in enumerate(bodies):
+        body_index[i, 0] = position[(b.name, "y")]
+        body_index[i, 2] = position[(b.name, "yaw")]
+        body_index[i, 1] = n + 2 * wheelsets.index(i) if b.wheelset else position[(b.name, "z")]
+    wheelset_rows = np.array([[position[(bodies[i].name, "y")], position[(bodies[i].name, "yaw")], i] for i in wheelsets],
+                             dtype=np.int64)
+    extra = {"body_index": body_index, "body_x": np.array([b.position[0] for b in bodies], float),
              "body_mass": np.array([b.mass for b in bodies], float), "body_izz": np.array([b.inertia[2] for b in bodies], float),
-             "wheelset_index": np.array(wheelsets, dtype=np.int64),
+             "wheelset_rows": wheelset_rows,
              "spin_inertia": np.array([bodies[i].inertia[1] for i in wheelsets], float),
-             "maxwell_matrix": maxwell_matrix, "maxwell_k": np.array([e.stiffness for e in maxwell], float),
-             "maxwell_c": np.array([e.damping for e in maxwell], float), "bump_matrix": bump_matrix,
-             "bump_gap": np.array([b[2] for b in bumps], float), "bump_k": np.array([b[3] for b in bumps], float)}
+             "maxwell_matrix": np.ascontiguousarray(maxwell_matrix @ ext), "maxwell_k": np.array([e.stiffness for e in maxwell], float),
+             "maxwell_c": np.array([e.damping for e in maxwell], float),
+             "bump_matrix": np.ascontiguousarray((bump_matrix @ ext).reshape(len(bumps), n + 2 * nwh)),
+             "bump_gap": np.array([b[2] for b in bumps], float), "bump_k": np.array([b[3] for b in bumps], float),
+             "K_ext": np.ascontiguousarray(ext.T @ k_total @ ext), "C_ext": np.ascontiguousarray(ext.T @ c6 @ ext),
+             "F_ext": ext.T @ f_static}
     return {**extra, "coords": coords, "G": g, "Minv": 1.0 / mass, "K": np.ascontiguousarray(k_total), "C": c6, "F0": f_static,
             "maxwell": maxwell, "maxwell_rows": maxwell_rows, "bumps": bumps, "wheelsets": wheelsets,
             "axle_mass": axle_mass, "axle_load": axle_load, "u_static": u_static}
