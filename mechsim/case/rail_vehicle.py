@@ -67,7 +67,8 @@ class RailVehicleModelSpec:
 @dataclass(frozen=True, kw_only=True)
 class NonlinearCriticalSpeedSpec:
     """Non-linear critical speed: bisection on decay or growth of a lateral disturbance of the
-    leading wheelset, simulated with the vehicle's contact and creep law (fixed-step RK4)."""
+    leading wheelset, simulated with the vehicle's contact and creep law (fixed-step RK4), and the
+    bifurcation diagram (limit-cycle amplitude vs speed) by continuation from high down to low."""
 
     low: float = spec("A speed expected stable [m/s].", dimension="velocity", minimum=0.0, exclusive=True)
     high: float = spec("A speed expected unstable [m/s].", dimension="velocity", minimum=0.0, exclusive=True)
@@ -78,6 +79,9 @@ class NonlinearCriticalSpeedSpec:
                        maximum=2e-3)
     tolerance: float = spec("Width of the final speed bracket [m/s].", dimension="velocity", default=1.0, minimum=0.0,
                             exclusive=True)
+    speed_step: float = spec("Bifurcation diagram: speed decrement of the continuation from high down to low, each "
+                             "speed starting from the state the previous one ended in [m/s].", dimension="velocity",
+                             default=2.0, minimum=0.0, exclusive=True)
 
 
 @dataclass(frozen=True, kw_only=True)

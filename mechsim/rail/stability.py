@@ -206,12 +206,68 @@ def nonlinear_critical_speed(vehicle: RailVehicle, low: float, high: float, *, d
 
 
 @dataclass(frozen=True)
+class BifurcationDiagram:
+    """Limit-cycle amplitude vs speed by continuation downwards: the first speed starts from the
+    disturbance, each next one from the state the previous speed ended in. ``amplitudes`` (m):
+    the largest wheelset lateral excursion in the last ``window`` s at each speed;
+    ``sustained``: that excursion is at least half the one of the window after the speed change
+    and above ``floor`` m. ``critical_speed``: the lowest speed of the sustained branch reached
+    from above (the ramp-down estimate of the non-linear critical speed), None if the first speed
+    already decays."""
+
+    speeds: np.ndarray
+    amplitudes: np.ndarray
+    sustained: np.ndarray
+    critical_speed: float | None
+    duration: float
+    floor: float
+
+    def to_dict(self) -> dict:
+        return {"speeds_m_s": self.speeds.tolist(), "amplitudes_m": self.amplitudes.tolist(),
+                "sustained": self.sustained.tolist(), "critical_speed_m_s": self.critical_speed,
+                "duration_per_speed_s": self.duration, "floor_m": self.floor}
+
+
+def bifurcation_diagram(vehicle: RailVehicle, high: float, low: float, speed_step: float, *, disturbance: float = 5e-3,
+                        duration: float = 4.0, step: float = 5e-4, window: float = 1.0,
+                        floor: float = 5e-5) -> BifurcationDiagram:
+    """Continuation from ``high`` down to ``low`` (m/s) in steps of ``speed_step`` (see
+    :class:`BifurcationDiagram`); stops one speed after the oscillation died out."""
+    speeds, amplitudes, sustained = [], [], []
+    state = None
+    critical = None
+    v_now = float(high)
+    while v_now >= low - 1e-9:
+        v = vehicle.at_speed(v_now)
+        if state is None:
+            state = v.rest_state()
+            state[v.coordinate(v.wheelset_names[0], "y")] = disturbance
+        t, x, _ = v.simulate(state, duration, step, 10)
+        state = x[-1]
+        cols = [v.coordinate(w, "y") for w in v.wheelset_names]
+        lateral = np.abs(x[:, cols]).max(axis=1)
+        first = float(lateral[(t > 0.5 * window) & (t <= 1.5 * window)].max())
+        last = float(lateral[t >= t[-1] - window].max())
+        alive = bool(last >= 0.5 * first and last > floor)
+        speeds.append(v_now)
+        amplitudes.append(last)
+        sustained.append(alive)
+        if alive:
+            critical = v_now
+        else:
+            break
+        v_now -= speed_step
+    return BifurcationDiagram(np.array(speeds), np.array(amplitudes), np.array(sustained), critical, duration, floor)
+
+
+@dataclass(frozen=True)
 class CriticalSpeedResult:
     """The ``critical_speed`` analysis of a rail-vehicle case."""
 
     linear: LinearStability
     nonlinear: NonlinearStability | None
     notes: tuple[str, ...] = field(default=())
+    bifurcation: BifurcationDiagram | None = None
 
     def document(self, case_name: str) -> dict:
         """The ``--json`` document of issue 14."""
@@ -222,7 +278,7 @@ class CriticalSpeedResult:
 
     def to_dict(self) -> dict:
         return {"linear": self.linear.to_dict(), "nonlinear": None if self.nonlinear is None else self.nonlinear.to_dict(),
-                "notes": list(self.notes)}
+                "bifurcation": None if self.bifurcation is None else self.bifurcation.to_dict(), "notes": list(self.notes)}
 
     def to_pandas(self):
         return self.linear.to_pandas()
@@ -251,11 +307,17 @@ def critical_speed_analysis(vehicle: RailVehicle, spec) -> CriticalSpeedResult:
         linear_contact = contact if spec.conicity is None else replace(contact, conicity=float(spec.conicity))
     speeds = np.linspace(spec.speeds[0], spec.speeds[1], spec.points)
     linear = linear_stability(vehicle, speeds, linear_contact)
-    nonlinear = None
+    nonlinear = diagram = None
     if spec.nonlinear is not None:
         n = spec.nonlinear
         nonlinear = nonlinear_critical_speed(vehicle, n.low, n.high, disturbance=n.disturbance, duration=n.duration,
                                              step=n.step, tolerance=n.tolerance)
+        diagram = bifurcation_diagram(vehicle, n.high, n.low, n.speed_step, disturbance=n.disturbance,
+                                      duration=n.duration, step=n.step)
+        if diagram.critical_speed is None:
+            notes.append(f"bifurcation diagram: the oscillation already decays at {n.high:g} m/s")
+        elif diagram.sustained.all():
+            notes.append(f"bifurcation diagram: the oscillation is sustained down to the lowest speed {n.low:g} m/s")
     else:
         notes.append("non-linear critical speed not computed (no analyses.critical_speed.nonlinear, or --linear-only)")
-    return CriticalSpeedResult(linear, nonlinear, tuple(notes))
+    return CriticalSpeedResult(linear, nonlinear, tuple(notes), diagram)

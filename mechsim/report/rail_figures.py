@@ -69,9 +69,15 @@ def bifurcation_points(result):
     if nl.critical_speed is not None:
         axis.axvline(nl.critical_speed, color=COLOURS["reference"], linestyle=":", linewidth=0.9,
                      label=f"non-linear critical speed {nl.critical_speed:.1f} m/s")
+    diagram = result.bifurcation
+    if diagram is not None:
+        axis.plot(diagram.speeds, 1e3 * diagram.amplitudes, "-", marker=".", color=COLOURS["full"], linewidth=1.0,
+                  label="continuation from the highest speed down" + (
+                      f" (ends at {diagram.critical_speed:.1f} m/s)" if diagram.critical_speed is not None else ""))
     axis.set_xlabel("speed [m/s]")
     axis.set_ylabel("lateral amplitude, last 1 s [mm]")
-    axis.set_title(f"bisection runs from a {nl.disturbance * 1e3:g} mm disturbance of the leading wheelset", fontsize=8)
+    axis.set_title(f"bifurcation diagram: bisection runs from a {nl.disturbance * 1e3:g} mm disturbance of the leading "
+                   "wheelset, and the continuation", fontsize=8)
     axis.legend(fontsize=7, loc="best")
     return figure
 
