@@ -26,4 +26,4 @@ analyses:
     speeds: [10 m/s, 150 m/s]
     points: 57
     amplitude: 3 mm
-    nonlinear: {low: 30 m/s, high: 90 m/s, disturbance: 5 mm, duration: 5 s, step: 0.5 ms, tolerance: 0.5 m/s, speed_step: 2 m/s}
+    nonlinear: {low: 30 m/s, high: 70 m/s, disturbance: 5 mm, duration: 5 s, step: 0.5 ms, tolerance: 0.5 m/s, speed_step: 2 m/s}

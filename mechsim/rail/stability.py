@@ -10,12 +10,14 @@ sign change; the **hunting frequency** is ``omega / 2 pi`` there. Damping ratio
 
 Non-linear (by simulation with the vehicle's own contact and creep law): at each speed the
 leading wheelset is displaced laterally and released; the run is **unstable** when the largest
-lateral excursion of any wheelset in the last ``window`` seconds is at least ``growth`` times that
-in the first window after release (a growing or sustained oscillation), **stable** when it
-decays below that. Bisection between a stable and an unstable speed gives the **non-linear
+oscillation amplitude (half peak-to-peak) of any wheelset's lateral displacement in the last
+``window`` seconds is at least ``growth`` times that in the first window after release (a growing
+or sustained oscillation) and above 10 um, **stable** otherwise. A run in which a wheel's normal
+force goes below zero (flange climbing, lift-off: outside the rigid-contact model) is flagged. Bisection between a stable and an unstable speed gives the **non-linear
 critical speed** (for the chosen disturbance: a larger one finds a lower speed on a subcritical
-branch) to ``tolerance``. The amplitudes of the runs give the bifurcation diagram (limit-cycle
-amplitude vs speed, the last window's largest excursion).
+branch) to ``tolerance``. The **bifurcation diagram** (limit-cycle amplitude vs speed) comes from
+a continuation from the highest speed down, each speed starting from the state the previous one
+ended in (:func:`bifurcation_diagram`).
 """
 
 from __future__ import annotations
@@ -133,9 +135,10 @@ def simulate_vehicle(vehicle: RailVehicle, x0, duration: float, step: float, rec
 @dataclass(frozen=True)
 class NonlinearRun:
     speed: float
-    first_amplitude: float  # m, largest wheelset lateral excursion in the first window
+    first_amplitude: float  # m, largest half peak-to-peak wheelset lateral motion in the first window
     last_amplitude: float  # m, in the last window
     unstable: bool
+    min_normal_force: float = math.nan  # N, least wheel normal force of the run (< 0: outside the model)
 
 
 @dataclass(frozen=True)
@@ -162,16 +165,29 @@ class NonlinearStability:
                 "notes": list(self.notes)}
 
 
+def _amplitudes(v: RailVehicle, t, x, window):
+    """Largest half peak-to-peak of the wheelsets' lateral displacement in the window after the
+    first half window, and in the last window (m)."""
+    cols = [v.coordinate(w, "y") for w in v.wheelset_names]
+    y = x[:, cols]
+    early = (t > 0.5 * window) & (t <= 1.5 * window)
+    late = t >= t[-1] - window
+    return float(0.5 * np.ptp(y[early], axis=0).max()), float(0.5 * np.ptp(y[late], axis=0).max())
+
+
+def _least_normal_force(out) -> float:
+    from ._vehicle_kernel import N_SIDE
+
+    return float(out[:, ::N_SIDE].min())  # normal_force is the first field of each wheel's block
+
+
 def _run(vehicle: RailVehicle, speed, disturbance, duration, step, window, growth) -> NonlinearRun:
     v = vehicle.at_speed(speed)
     x0 = v.rest_state()
     x0[v.coordinate(v.wheelset_names[0], "y")] = disturbance
-    t, x = simulate_vehicle(v, x0, duration, step)
-    cols = [v.coordinate(w, "y") for w in v.wheelset_names]
-    lateral = np.abs(x[:, cols]).max(axis=1)
-    first = float(lateral[(t > 0.5 * window) & (t <= 1.5 * window)].max())
-    last = float(lateral[t >= t[-1] - window].max())
-    return NonlinearRun(float(speed), first, last, bool(last >= growth * first))
+    t, x, out = v.simulate(x0, duration, step, 10)
+    first, last = _amplitudes(v, t, x, window)
+    return NonlinearRun(float(speed), first, last, bool(last >= growth * first and last > 1e-5), _least_normal_force(out))
 
 
 def nonlinear_critical_speed(vehicle: RailVehicle, low: float, high: float, *, disturbance: float = 5e-3,
@@ -202,6 +218,11 @@ def nonlinear_critical_speed(vehicle: RailVehicle, low: float, high: float, *, d
             b = mid
         else:
             a = mid
+    unloaded = sorted(r.speed for r in runs if r.min_normal_force < 0)
+    if unloaded:
+        notes.append("a wheel's normal force went below zero (flange climbing or lift-off, which the rigid contact does "
+                     "not model) in the runs at " + ", ".join(f"{v:.4g}" for v in unloaded) + " m/s: those runs count as "
+                     "unstable but their motion is outside the model")
     return NonlinearStability(0.5 * (a + b), disturbance, duration, step, tuple(runs), tuple(notes))
 
 
@@ -209,8 +230,8 @@ def nonlinear_critical_speed(vehicle: RailVehicle, low: float, high: float, *, d
 class BifurcationDiagram:
     """Limit-cycle amplitude vs speed by continuation downwards: the first speed starts from the
     disturbance, each next one from the state the previous speed ended in. ``amplitudes`` (m):
-    the largest wheelset lateral excursion in the last ``window`` s at each speed;
-    ``sustained``: that excursion is at least half the one of the window after the speed change
+    the largest half peak-to-peak wheelset lateral motion in the last ``window`` s at each speed;
+    ``sustained``: that amplitude is at least half the one of the window after the speed change
     and above ``floor`` m. ``critical_speed``: the lowest speed of the sustained branch reached
     from above (the ramp-down estimate of the non-linear critical speed), None if the first speed
     already decays."""
@@ -221,9 +242,11 @@ class BifurcationDiagram:
     critical_speed: float | None
     duration: float
     floor: float
+    least_normal_force: np.ndarray | None = None  # N per speed (< 0: a wheel unloaded, outside the model)
 
     def to_dict(self) -> dict:
         return {"speeds_m_s": self.speeds.tolist(), "amplitudes_m": self.amplitudes.tolist(),
+                "least_normal_force_n": None if self.least_normal_force is None else self.least_normal_force.tolist(),
                 "sustained": self.sustained.tolist(), "critical_speed_m_s": self.critical_speed,
                 "duration_per_speed_s": self.duration, "floor_m": self.floor}
 
@@ -233,7 +256,7 @@ def bifurcation_diagram(vehicle: RailVehicle, high: float, low: float, speed_ste
                         floor: float = 5e-5) -> BifurcationDiagram:
     """Continuation from ``high`` down to ``low`` (m/s) in steps of ``speed_step`` (see
     :class:`BifurcationDiagram`); stops one speed after the oscillation died out."""
-    speeds, amplitudes, sustained = [], [], []
+    speeds, amplitudes, sustained, least = [], [], [], []
     state = None
     critical = None
     v_now = float(high)
@@ -242,13 +265,11 @@ def bifurcation_diagram(vehicle: RailVehicle, high: float, low: float, speed_ste
         if state is None:
             state = v.rest_state()
             state[v.coordinate(v.wheelset_names[0], "y")] = disturbance
-        t, x, _ = v.simulate(state, duration, step, 10)
+        t, x, out = v.simulate(state, duration, step, 10)
         state = x[-1]
-        cols = [v.coordinate(w, "y") for w in v.wheelset_names]
-        lateral = np.abs(x[:, cols]).max(axis=1)
-        first = float(lateral[(t > 0.5 * window) & (t <= 1.5 * window)].max())
-        last = float(lateral[t >= t[-1] - window].max())
+        first, last = _amplitudes(v, t, x, window)
         alive = bool(last >= 0.5 * first and last > floor)
+        least.append(_least_normal_force(out))
         speeds.append(v_now)
         amplitudes.append(last)
         sustained.append(alive)
@@ -257,7 +278,8 @@ def bifurcation_diagram(vehicle: RailVehicle, high: float, low: float, speed_ste
         else:
             break
         v_now -= speed_step
-    return BifurcationDiagram(np.array(speeds), np.array(amplitudes), np.array(sustained), critical, duration, floor)
+    return BifurcationDiagram(np.array(speeds), np.array(amplitudes), np.array(sustained), critical, duration, floor,
+                              np.array(least))
 
 
 @dataclass(frozen=True)
@@ -314,6 +336,11 @@ def critical_speed_analysis(vehicle: RailVehicle, spec) -> CriticalSpeedResult:
                                              step=n.step, tolerance=n.tolerance)
         diagram = bifurcation_diagram(vehicle, n.high, n.low, n.speed_step, disturbance=n.disturbance,
                                       duration=n.duration, step=n.step)
+        if diagram.least_normal_force is not None and np.any(diagram.least_normal_force < 0):
+            bad = diagram.speeds[diagram.least_normal_force < 0]
+            notes.append("bifurcation diagram: a wheel's normal force went below zero (flange climbing or lift-off, "
+                         f"outside the rigid-contact model) at {bad.min():.4g} to {bad.max():.4g} m/s: start the "
+                         "continuation lower (nonlinear.high)")
         if diagram.critical_speed is None:
             notes.append(f"bifurcation diagram: the oscillation already decays at {n.high:g} m/s")
         elif diagram.sustained.all():
