@@ -76,7 +76,7 @@ def bifurcation_points(result):
                   label="continuation from the highest speed down" + (
                       f" (ends at {diagram.critical_speed:.1f} m/s)" if diagram.critical_speed is not None else ""))
     axis.set_xlabel("speed [m/s]")
-    axis.set_ylabel("lateral amplitude (half peak-to-peak), last 1 s [mm]")
+    axis.set_ylabel("amplitude, last 1 s [mm]")
     axis.set_title(f"bifurcation diagram: bisection runs from a {nl.disturbance * 1e3:g} mm disturbance of the leading "
                    "wheelset, and the continuation", fontsize=8)
     axis.legend(fontsize=7, loc="best")
