@@ -125,3 +125,39 @@ def test_manchester_linear_critical_speed_against_seed_004(manchester_table):
         assert 4.0 < r.hunting_frequency < 8.0
     assert abs(found[2e-3] - 71.0) < 2.5 and abs(found[2e-3] - 73.0) < 2.5
     np.testing.assert_allclose(found[3e-3], 80.25, atol=0.5)
+
+
+def _bare_wheelset(*elements):
+    """A wheelset with no creep and level contact planes (no gravitational stiffness): only the
+    given suspension elements act laterally."""
+    from mechsim.rail.vehicle import RailVehicle, RigidBodySpec
+
+    contact = ConicalContact(0.1, R0, E, (0.0, 0.0, 0.0, 0.0), LOAD / 2, contact_angle_parameter=0.0,
+                             roll_parameter=0.0, contact_angle=0.0)
+    body = RigidBodySpec("wheelset", MASS, (YAW_INERTIA, 0.0, YAW_INERTIA), (0.0, 0.0, R0), wheelset=True,
+                         payload=LOAD - MASS * 9.81)
+    return RailVehicle((body,), tuple(elements), contact, speed=20.0, creep_law="linear")
+
+
+def test_maxwell_element_eigenvalues_are_those_of_a_mass_on_a_spring_in_series_with_a_damper():
+    """m y'' = -k (y - s), c s' = k (y - s): s (m c s^2 + m k s + k c) = 0."""
+    from mechsim.rail.vehicle import MaxwellElement
+
+    k, c = 2.0e6, 3.0e4
+    v = _bare_wheelset(MaxwellElement("yaw_damper", "ground", "wheelset", (0.0, 0.5, R0), "y", k, c))
+    found = np.sort_complex(np.linalg.eigvals(v.linearize().a))
+    lateral = np.roots([MASS * c, MASS * k, k * c])
+    expected = np.sort_complex(np.concatenate([lateral, [0.0, 0.0, 0.0]]))  # s = 0 and the free yaw
+    np.testing.assert_allclose(found, expected, atol=1e-6 * np.abs(lateral).max())
+
+
+def test_bump_stop_acts_only_beyond_its_clearance():
+    from mechsim.rail.vehicle import BumpStop
+
+    v = _bare_wheelset(BumpStop("stop", "ground", "wheelset", (0.0, 0.0, R0), 0.025, 5.0e6))
+    x = v.rest_state()
+    iy = v.coordinate("wheelset", "y")
+    acc = v.n_dof + iy
+    for y, force in ((0.02, 0.0), (0.03, -5.0e6 * 0.005), (-0.04, 5.0e6 * 0.015)):
+        x[iy] = y
+        np.testing.assert_allclose(v.rhs(0.0, x)[acc] * MASS, force, rtol=1e-9, atol=1e-6)
