@@ -75,13 +75,11 @@ class NonlinearCriticalSpeedSpec:
     disturbance: float = spec("Initial lateral displacement of the leading wheelset [m].", dimension="length",
                               default=5e-3, minimum=0.0, exclusive=True)
     duration: float = spec("Simulated time of each run [s].", dimension="time", default=5.0, minimum=2.0)
-    step: float = spec("Integration step [s].", dimension="time", default=5e-4, minimum=0.0, exclusive=True,
-                       maximum=2e-3)
-    tolerance: float = spec("Width of the final speed bracket [m/s].", dimension="velocity", default=1.0, minimum=0.0,
-                            exclusive=True)
+    step: float = spec("Integration step [s].", dimension="time", default=5e-4, minimum=1e-4, maximum=2e-3)
+    tolerance: float = spec("Width of the final speed bracket [m/s].", dimension="velocity", default=1.0, minimum=0.05)
     speed_step: float = spec("Bifurcation diagram: speed decrement of the continuation from high down to low, each "
                              "speed starting from the state the previous one ended in [m/s].", dimension="velocity",
-                             default=2.0, minimum=0.0, exclusive=True)
+                             default=2.0, minimum=0.1)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -166,6 +164,5 @@ class CurvingSpec:
                            dimension="length", default=20.0, minimum=0.0)
     settle: float = spec("Time on the full curve over which the quasi-static values are averaged [s].",
                          dimension="time", default=1.0, minimum=0.1)
-    step: float = spec("Integration step [s].", dimension="time", default=5e-4, minimum=0.0, exclusive=True,
-                       maximum=2e-3)
+    step: float = spec("Integration step [s].", dimension="time", default=5e-4, minimum=1e-4, maximum=2e-3)
     output_step: float = spec("Recording interval [s].", dimension="time", default=0.01, minimum=0.0, exclusive=True)

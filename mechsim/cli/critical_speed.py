@@ -27,7 +27,7 @@ def critical_speed(case: str, linear_only: bool, as_json: bool) -> None:
     if not linear_only and loaded.analyses.critical_speed is not None and loaded.analyses.critical_speed.nonlinear:
         progress("non-linear critical speed: simulating the vehicle at each bisection speed (minutes)")
     result = api.critical_speed(loaded, nonlinear=False if linear_only else None)
-    for note in result.notes + result.linear.notes:
+    for note in result.notes + result.linear.notes + (result.nonlinear.notes if result.nonlinear is not None else ()):
         click.echo(f"mechsim: note: {note}", err=True)
     if as_json:
         click.echo(dumps(result.document(loaded.name)), nl=False)

@@ -118,7 +118,8 @@ def _soften(value, rng: random.Random):
 
 # keys that set how much work a run is: a plausible change of these makes a longer run, not a
 # defect (their absurd values still come from the other mutations, and must be refused)
-SIZE_KEYS = ("duration", "sample_time", "output_step", "substeps", "points", "modes", "order", "delay", "f0", "f1")
+SIZE_KEYS = ("duration", "sample_time", "output_step", "substeps", "points", "modes", "order", "delay", "f0", "f1",
+             "speed_step", "tolerance", "step", "transition", "straight", "settle")
 
 
 def _numeric(value) -> bool:
