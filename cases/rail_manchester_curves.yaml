@@ -2,13 +2,13 @@ version: 1
 name: rail_manchester_curves
 description: >
   Seed 004's curving test matrix on the Manchester benchmark vehicle 1 (the vehicle, its
-  parameters and what the data leave open: see rail_manchester_straight.yaml): curve radii 500,
+  parameters and what the data leave open: see rail_manchester_straight.yaml). Curve radii 500,
   1200 and 2400 m; rail inclination 1/40 and 1/20 (two contact tables of S1002 on UIC60, see the
-  README in data); cant 40/1435 and 90/1435 rad; speeds 15, 30 and 45 m/s; adhesion 0.2. Each
-  run: 20 m straight, a 50 m transition, then the circular curve; the quasi-static values are the
-  means over the last second. Y/Q below 0.8 at 45 m/s on R = 500 m is a plausibility check (the
-  seed gives no numbers for it); the lateral force balance of every run is checked against
-  Newton, sum Y = M (V^2/R cos c - g sin c).
+  README in data); cant 40/1435 and 90/1435 rad; speeds 15, 30 and 45 m/s; adhesion 0.2. Each run
+  goes 20 m straight, through a 50 m transition and onto the circular curve; the quasi-static
+  values are the means over the last second. Y/Q below 0.8 at 45 m/s on R = 500 m is a
+  plausibility check (the seed gives no numbers for it); the lateral force balance of every run is
+  checked against Newton, sum Y = M (V^2/R cos c - g sin c).
 model:
   type: rail_vehicle
   vehicle: manchester_vehicle1

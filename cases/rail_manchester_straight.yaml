@@ -1,15 +1,15 @@
 version: 1
 name: rail_manchester_straight
 description: >
-  Manchester benchmark vehicle 1 (passenger coach: car body, two bogies, four wheelsets; Iwnicki,
-  VSD 30, 1998) on straight track, S1002 wheels on UIC60 rails inclined 1:40, standard gauge.
-  Parameters: the collected parameter file in data/rail (from two public parameter files; they
-  disagree on the primary vertical stiffness: 1.22 MN/m per axlebox here, 1.20 MN/m in TTB-2D;
-  heights derived from one source's expressions; no yaw dampers and no bump stops in the data).
-  The benchmark's own profiles (P8 wheel, BS113A rail) are not available. Contact table computed
-  by mechsim for S1002 on UIC60 at 1:40 at the static wheel load 44482 kg times 9.81 / 8 = 54546 N
-  (see the README in data). Seed 004 reports critical speeds of 71 m/s (Simulink) and 73 m/s
-  (Adams Rail) for its Manchester wagon model.
+  Manchester benchmark vehicle 1 (a passenger coach: car body, two bogies and four wheelsets;
+  Iwnicki, VSD 30, 1998) on straight track; S1002 wheels on UIC60 rails inclined 1:40, standard
+  gauge. Parameters: the collected parameter file in data/rail, from two public files; they
+  differ in the primary vertical stiffness (1.22 MN/m per axlebox used here, 1.20 MN/m in
+  TTB-2D); heights derived from one source's expressions; the data hold no yaw dampers and no bump
+  stops. The benchmark's own profiles (P8 wheel, BS113A rail) are not available. The contact table
+  was computed by mechsim for S1002 on UIC60 at 1:40 at the static wheel load, 44482 kg times 9.81
+  over 8 = 54546 N (see the README in data). Seed 004 reports critical speeds of 71 m/s (Simulink)
+  and 73 m/s (Adams Rail) for its Manchester wagon model.
 model:
   type: rail_vehicle
   vehicle: manchester_vehicle1
