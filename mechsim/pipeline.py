@@ -136,6 +136,13 @@ def build_system(case: Case) -> System:
             if getattr(error, "key_problems", None):
                 raise CaseError([case.problem(path, message) for path, message in error.key_problems]) from None
             raise
+    if case.model.type == "rail_vehicle":
+        from .errors import CaseError, DataError
+
+        try:
+            return build_from_spec(case.model, resolve=case.resolve)
+        except (DataError, ValueError) as error:
+            raise CaseError([case.problem("model.contact", str(error))]) from None
     return build_from_spec(case.model)
 
 
@@ -219,6 +226,15 @@ def _simulate(case: Case, system: System, spec, earlier: dict, progress=None) ->
     names = dict((id(run), name) for name, run in simulation_runs(case.analyses.simulate))
     results = {}
     for index, run in enumerate(runs):
+        if case.model.type == "rail_vehicle":
+            from .rail.vehicle import simulation_result
+
+            target, _, _, _, x0 = simulation_setup(case, system, run, index)
+            name = names.get(id(run)) or run.name or "run"
+            if run.duration is None:
+                raise AnalysisError("simulate: a rail vehicle run needs a duration")
+            results[name] = simulation_result(system, x0, run.duration, run.solver.step or 5e-4, run.output_step, name)
+            continue
         target, controller, reference, disturbances, x0 = simulation_setup(case, system, run, index)
         duration = run.duration
         if duration is None:
@@ -451,10 +467,42 @@ def _contact_geometry(case: Case, system, spec, earlier: dict):
         raise CaseError([case.problem("analyses.contact_geometry", str(error))]) from None
 
 
+def _critical_speed(case: Case, system: System, spec, earlier: dict):
+    from .rail.stability import critical_speed_analysis
+
+    if case.model.type != "rail_vehicle":
+        raise AnalysisError("critical_speed needs a rail vehicle (model type rail_vehicle)")
+    return critical_speed_analysis(system, spec)
+
+
+def _curving(case: Case, system: System, spec, earlier: dict):
+    import dataclasses
+
+    from .models.rail_vehicle import contact_model
+    from .rail.curving import CurvingResult, curving_run
+
+    if case.model.type != "rail_vehicle":
+        raise AnalysisError("curving needs a rail vehicle (model type rail_vehicle)")
+    runs = {}
+    for i, run in enumerate(spec.runs):
+        vehicle = system
+        if run.table is not None:
+            contact = dataclasses.replace(case.model.contact, table=run.table)
+            vehicle = system.at_speed(run.speed, contact=contact_model(dataclasses.replace(case.model, contact=contact),
+                                                                       case.resolve))
+        name = run.name or f"curve{i + 1}"
+        runs[name] = curving_run(vehicle, name=name, radius=run.radius, cant=run.cant, speed=run.speed,
+                                 transition=spec.transition, straight=spec.straight, step=spec.step, settle=spec.settle,
+                                 record_every=max(1, round(spec.output_step / spec.step)), direction=run.direction)
+    return CurvingResult(runs)
+
+
 # analysis key -> runner(case, system, spec, earlier results) -> result; run in this order
 ANALYSES: dict[str, Callable[..., AnalysisResult]] = {
     "contact_geometry": _contact_geometry,
     "kinematics": _kinematics,
+    "critical_speed": _critical_speed,
+    "curving": _curving,
     "modal": _modal,
     "reduce": _reduce,
     "frequency": _frequency,

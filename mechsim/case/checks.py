@@ -331,6 +331,10 @@ def _check_analyses(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None
         ctx.error("contact", f"a contact section belongs to a rail_contact model, not to a {spec.model.type} model")
     if analyses.kinematics is not None and spec.model.type != "stewart":
         ctx.error("analyses.kinematics", f"kinematics is of a Stewart platform (model type stewart), not of a {spec.model.type} model")
+    if analyses.curving is not None and spec.model.type != "rail_vehicle":
+        ctx.error("analyses.curving", f"curving is of a rail vehicle (model type rail_vehicle), not of a {spec.model.type} model")
+    if analyses.critical_speed is not None and spec.model.type != "rail_vehicle":
+        ctx.error("analyses.critical_speed", f"critical_speed is of a rail vehicle (model type rail_vehicle), not of a {spec.model.type} model")
     runs = analyses.simulate
     if runs is None:
         return

@@ -55,6 +55,7 @@ def _builtin() -> None:
     # the 3-D kinds register themselves with their builders (mechsim.models.register)
     from ..models import multibody  # noqa: F401
     from ..models import rail_contact  # noqa: F401
+    from ..models import rail_vehicle  # noqa: F401
 
 
 _builtin()

@@ -1030,6 +1030,9 @@ class TorqueSpeedSpec:
 
 
 # --------------------------------------------------------------------------- analyses
+from .rail_vehicle import CriticalSpeedSpec, CurvingSpec  # noqa: E402  (the rail vehicle's analysis, with its model kind)
+
+
 @dataclass(frozen=True, kw_only=True)
 class ModalSpec:
     """Modal analysis: undamped modes from K*phi = omega^2*M*phi, damped modes from the state matrix."""
@@ -1115,6 +1118,9 @@ class AnalysesSpec:
     kinematics: KinematicsSpec | None = spec("Stewart platform kinematics.", default=None)
     contact_geometry: ContactGeometrySpec | tuple[ContactGeometrySpec, ...] | None = spec(
         "Wheel/rail contact geometry and equivalent conicity (`mechsim rail-contact`).", default=None)
+    critical_speed: CriticalSpeedSpec | None = spec("Hunting stability of a rail vehicle: eigenvalues vs speed, "
+                                                    "critical speeds (`mechsim critical-speed`).", default=None)
+    curving: CurvingSpec | None = spec("Rail vehicle curving runs: displacements, Y/Q, wear numbers.", default=None)
 
 
 # --------------------------------------------------------------------------- measurement

@@ -38,6 +38,7 @@ def build_system(model_spec, **inputs):
     """Build the System a case's ``model`` section describes."""
     from . import drivetrain, multibody, second_order, statespace  # noqa: F401  (register "lumped", "multibody", "stewart", "second_order", "state_space")
     from . import rail_contact  # noqa: F401  (registers "rail_contact")
+    from . import rail_vehicle  # noqa: F401  (registers "rail_vehicle")
 
     try:
         builder = _BUILDERS[model_spec.type]

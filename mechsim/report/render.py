@@ -352,6 +352,8 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
         contact_geometry=case_result.results.get("contact_geometry"),
+        critical_speed=case_result.results.get("critical_speed"),
+        curving=case_result.results.get("curving"),
         failed=case_result.failed,
     )
 
@@ -367,6 +369,19 @@ def build_figures(case_result) -> dict[str, list[str]]:
         out.setdefault(name, []).extend(fig.to_svg(figure) for figure in figures)
 
     results = case_result.results
+    critical = results.get("critical_speed")
+    if critical is not None:
+        from . import rail_figures
+
+        add("rail_root_locus", rail_figures.root_locus(critical))
+        add("rail_damping", rail_figures.damping_vs_speed(critical))
+        if critical.nonlinear is not None and critical.nonlinear.runs:
+            add("rail_bifurcation", rail_figures.bifurcation_points(critical))
+    curving = results.get("curving")
+    if curving is not None and curving.runs:
+        from . import rail_figures
+
+        add("rail_curving", rail_figures.curving_histories(curving))
     modal = results.get("modal")
     first_mode = None
     if modal is not None and len(modal.modes) > 0:
