@@ -4,9 +4,10 @@ least squares, and mechsim's output error (DIDIM), side by side in one process.
     python benchmarks/identify.py [--repeat 5] [--skip-output-error]
 
 The plain script is the EMPS paper's Script_IDIM_LS.m in SciPy: the .mat file read, qm filtered
-(4th-order Butterworth at 100 Hz, forward and backward), central differences, 49 samples dropped,
-the columns [qdd, qd, sign(qd), 1] and the force decimated by 10 (scipy.signal.decimate), lstsq,
-the standard deviations and cond(W). mechsim builds the same equations from the case
+(4th-order Butterworth at 100 Hz, forward and backward, MATLAB's filtfilt edges), central
+differences at the mean step, 49 samples dropped, the columns [qdd, qd, sign(qd), 1] and the
+force decimated by 10 (MATLAB's decimate: Chebyshev I through filtfilt, the samples ending on the
+last), lstsq, the standard deviations and cond(W). mechsim builds the same equations from the case
 (cases/emps_identify.yaml): every column from the drive train's inverse model, evaluated through
 the case paths and proved linear, plus the validation record.
 
@@ -46,14 +47,19 @@ def read_record():
 
 
 def plain_idim_ls(record) -> np.ndarray:
-    """The paper's script in SciPy: (estimates, std, cond)."""
-    sos = signal.butter(4, 100.0 / 500.0, output="sos")
-    q = signal.sosfiltfilt(sos, record["qm"])
-    dq = np.gradient(q, record["t"])
-    ddq = np.gradient(dq, record["t"])
+    """The paper's script in SciPy, with MATLAB's filtfilt edges (3 (n - 1) samples) and
+    decimate's kept samples (ending on the last), as the case asks: (estimates, std, cond)."""
+    b, a = signal.butter(4, 100.0 / 500.0)
+    q = signal.filtfilt(b, a, record["qm"], padlen=12)
+    step = (record["t"][-1] - record["t"][0]) / (record["t"].size - 1)
+    dq = np.gradient(q, step)
+    ddq = np.gradient(dq, step)
     w = np.column_stack([ddq, dq, np.sign(dq), np.ones_like(q)])[49:]
     y = record["gtau"][0] * record["vir"][49:]
-    wd, yd = signal.decimate(w, 10, axis=0), signal.decimate(y, 10)
+    bd, ad = signal.cheby1(8, 0.05, 0.08)
+    first = 10 - (10 * -(-y.size // 10) - y.size) - 1
+    wd = signal.filtfilt(bd, ad, w, axis=0, padlen=24)[first::10]
+    yd = signal.filtfilt(bd, ad, y, padlen=24)[first::10]
     theta, *_ = np.linalg.lstsq(wd, yd, rcond=None)
     e = yd - wd @ theta
     std = np.sqrt(e @ e / (yd.size - 4) * np.diag(np.linalg.inv(wd.T @ wd)))

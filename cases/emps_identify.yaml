@@ -13,7 +13,10 @@ description: |
   The model values below are first guesses, not the paper's: they are what identification
   starts from, and what `mechsim identify -o` replaces.
   Processing as the paper's Script_IDIM_LS.m: 4th-order Butterworth at 100 Hz forward and
-  backward, central differences, the first 49 samples dropped, decimation by 10.
+  backward, central differences at the 1 ms sample period (time_base: uniform; the stored t
+  wanders by 2e-5 of a step), the first 49 samples dropped, decimation by 10, with MATLAB's
+  filtfilt and decimate (convention: matlab: their edges, the kept samples ending on the last).
+  This gives every digit the paper prints; SciPy's conventions move Fv by 0.2 %.
   The validation record is DATA_EMPS_PULSES.mat with its own simulation run (the 5 V test
   pulses injected at the controller output); the offset is one parameter tied to both runs.
 model:
@@ -61,7 +64,7 @@ analyses:
       - path: "analyses.simulate[estimation].disturbances[offset].signal.value"
         tied: ["analyses.simulate[validation].disturbances[offset].signal.value"]
         bounds: [-50 N, 50 N]
-    processing: {filter: {order: 4, cutoff: 100 Hz}, skip_start: 49, decimate: 10}
+    processing: {filter: {order: 4, cutoff: 100 Hz}, skip_start: 49, decimate: 10, time_base: uniform, convention: matlab}
     validation:
       measurement:
         file: data/DATA_EMPS_PULSES.mat

@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from .analysis.identify import (EstimatedParameter, FitRecord, IdentificationResult, correlation_note, decimate, derivatives,
-                                estimate_frf, frf_weights, inverse_dynamics, linear_least_squares, model_frf,
-                                nonlinear_least_squares, residual_correlation, resonances)
+from .analysis.identify import (EstimatedParameter, FitRecord, IdentificationResult, check_identifiable, correlation_note, decimate,
+                                decimation_kept, derivatives, estimate_frf, frf_weights, inverse_dynamics,
+                                linear_least_squares, model_frf, nonlinear_least_squares, residual_correlation, resonances)
 from .case import Case
 from .errors import AnalysisError, CaseError
 
@@ -187,6 +187,7 @@ class InverseModelData:
     a: np.ndarray
     measured_inputs: dict  # model input name -> (samples,) [N or N*m]
     decimate: int
+    convention: str = "scipy"  # of the filters' edges and the decimation (IdentifyProcessingSpec.convention)
 
 
 def inverse_model_data(case: Case, spec, record: Record, system) -> InverseModelData:
@@ -228,15 +229,20 @@ def inverse_model_data(case: Case, spec, record: Record, system) -> InverseModel
     measured = np.column_stack([measurement.signals[name] for name in positions])
     q_measured = np.linalg.lstsq(rows, measured.T, rcond=None)[0].T
     processing = spec.processing
-    q, v, a = derivatives(time, q_measured, processing.filter.order if processing.filter else None,
-                          processing.filter.cutoff if processing.filter else None)
+    try:
+        q, v, a = derivatives(time, q_measured, processing.filter.order if processing.filter else None,
+                              processing.filter.cutoff if processing.filter else None, convention=processing.convention,
+                              time_base=processing.time_base)
+    except AnalysisError as error:
+        raise CaseError([case.problem(f"{IDENTIFY}.processing", f"{record.key}: {error}")]) from None
     stop = time.size - processing.skip_end
     keep = slice(processing.skip_start, stop)
     if stop - processing.skip_start < 10 * max(processing.decimate, 1) + len(spec.parameters):
         raise CaseError([case.problem(f"{IDENTIFY}.processing", f"{record.key}: {time.size} samples, too few after dropping "
                                       f"{processing.skip_start} + {processing.skip_end} and decimating by {processing.decimate}")])
     return InverseModelData(record, time[keep], q[keep], v[keep], a[keep],
-                            {name: measurement.signals[name][keep] for name in forces}, processing.decimate)
+                            {name: measurement.signals[name][keep] for name in forces}, processing.decimate,
+                            processing.convention)
 
 
 
@@ -329,9 +335,9 @@ def _split_asymmetric(case: Case, system, unknown, w: np.ndarray, data: InverseM
     return np.stack(columns, axis=-1), tuple(names), initial, lower, upper, units, writable
 
 
-def _stack(values: np.ndarray, factor: int) -> tuple[np.ndarray, np.ndarray]:
+def _stack(values: np.ndarray, factor: int, convention: str) -> tuple[np.ndarray, np.ndarray]:
     """(samples, dof, ...) -> decimated rows (dof * samples_d, ...) and the block label of each row."""
-    reduced = decimate(values, factor)
+    reduced = decimate(values, factor, convention)
     rows = np.moveaxis(reduced, 1, 0)
     blocks = np.repeat(np.arange(rows.shape[0]), rows.shape[1])
     return rows.reshape((rows.shape[0] * rows.shape[1],) + rows.shape[2:]), blocks
@@ -369,18 +375,20 @@ def _equations(case, system, unknown, data, friction: str, check_linear: bool = 
     meta = None
     if friction == "asymmetric":
         w, *meta = _split_asymmetric(case, system, unknown, w, data)
+    # the columns as the inverse model gives them, before the decimation filter's rounding
+    check_identifiable(w.reshape(-1, w.shape[-1]), tuple(meta[0]) if meta else tuple(u.path for u in unknown))
     linear = system.linear
     measured = data.measured_inputs
     generalised = np.zeros_like(r0)
     for name, values in measured.items():
         generalised += np.outer(values, linear.input_matrix[:, linear.input_names.index(name)])
-    w_rows, blocks = _stack(w, data.decimate)
-    known_rows, _ = _stack(known, data.decimate)
-    measured_rows, _ = _stack(generalised, data.decimate)
-    time = data.time[:: data.decimate]  # the samples decimate keeps
+    w_rows, blocks = _stack(w, data.decimate, data.convention)
+    known_rows, _ = _stack(known, data.decimate, data.convention)
+    measured_rows, _ = _stack(generalised, data.decimate, data.convention)
+    time = data.time[decimation_kept(data.time.size, data.decimate, data.convention)]  # the samples decimate keeps
     equations = _Equations(w_rows, -known_rows, measured_rows, blocks, time, r0.shape[1])
     if min_speed is not None:
-        rates = decimate(_friction_rates(system, data), data.decimate)
+        rates = decimate(_friction_rates(system, data), data.decimate, data.convention)
         keep = np.all(np.abs(rates) >= min_speed, axis=1)
         if keep.sum() < 2 * w.shape[-1] + 2:
             raise AnalysisError(f"min_speed {min_speed:g}: only {int(keep.sum())} samples left where every friction contact slides faster")

@@ -23,35 +23,65 @@ def emps():
     return mechsim.identify(load_case(EMPS))
 
 
-def test_emps_idim_ls_matches_the_published_estimates(emps):
-    """Janot, Gautier, Brunot (2019), section 3.4, with the paper's processing (Butterworth 4 at
-    100 Hz forward and backward, central differences, 49 samples dropped, decimation by 10).
-    Tolerances of issue 15: 0.5 % on M and Fc, 1 % on Fv and the offset (MATLAB's decimate is not
-    SciPy's). The paper's offset is ours with the opposite sign (ours acts on the load)."""
+def _printed(actual, published, digits: int = 4):
+    """``actual`` is ``published`` to every digit the paper prints (half a unit of its last one)."""
+    np.testing.assert_allclose(actual, published, rtol=0, atol=0.5 * 10.0 ** -digits * (1 + 1e-9))
+
+
+def _paper_std(std: float, rows: int, parameters: int) -> float:
+    """The paper's script scales (W^T W)^-1 by std(error)^2, normalised by r - 1; mechsim's
+    sigma^2 by r - p."""
+    return std * np.sqrt((rows - parameters) / (rows - 1))
+
+
+def test_emps_idim_ls_gives_the_published_estimates_to_every_printed_digit(emps):
+    """Janot, Gautier, Brunot (2019), section 3.4: the output of Script_IDIM_LS.m, printed to four
+    decimals, reproduced digit for digit with the paper's processing as MATLAB runs it
+    (cases/emps_identify.yaml: Butterworth 4 at 100 Hz forward and backward, central differences
+    at the 1 ms sample period, 49 samples dropped, decimation by 10; convention matlab: MATLAB's
+    filtfilt edges and decimate's kept samples). The paper's offset is ours with the opposite sign
+    (ours acts on the load)."""
     published = REFERENCE["IDIM_LS_published"]
-    np.testing.assert_allclose(emps[MASS].value, published["M1"][0], rtol=0.005)
-    np.testing.assert_allclose(emps[COULOMB].value, published["FC1"][0], rtol=0.005)
-    np.testing.assert_allclose(emps[VISCOUS].value, published["FV1"][0], rtol=0.01)
-    np.testing.assert_allclose(-emps[OFFSET].value, published["OF1"][0], rtol=0.01)
-    np.testing.assert_allclose(emps.condition_number, published["cond"], rtol=1e-3)
-    # the residual here is 1 % larger than the paper's (measured: 109.8 N against 108.76 N), so the
-    # relative error, the standard deviations and the relative standard deviations are too
-    np.testing.assert_allclose(emps.relative_error * 100, published["relerr_pct"], rtol=0.015)
-    np.testing.assert_allclose(emps.residual_norm, published["error_norm"], rtol=0.015)
-    for path, key in ((MASS, "M1"), (VISCOUS, "FV1"), (COULOMB, "FC1"), (OFFSET, "OF1")):
-        np.testing.assert_allclose(emps[path].std, published[key][1], rtol=0.02)
-        np.testing.assert_allclose(emps[path].relative_std_percent, published[key][2], rtol=0.02)
     assert emps.samples == 2480 and emps.method == "idim-ls"
+    signs = {MASS: 1, VISCOUS: 1, COULOMB: 1, OFFSET: -1}
+    for path, key in ((MASS, "M1"), (VISCOUS, "FV1"), (COULOMB, "FC1"), (OFFSET, "OF1")):
+        value, std, relative = published[key]
+        _printed(signs[path] * emps[path].value, value)
+        _printed(_paper_std(emps[path].std, emps.samples, 4), std)
+        _printed(emps[path].relative_std_percent * _paper_std(1.0, emps.samples, 4), relative)
+    _printed(emps.condition_number, published["cond"])
+    _printed(emps.residual_norm, published["error_norm"])
+    _printed(emps.relative_error * 100, published["relerr_pct"])
+    _printed(float(np.std(emps.estimation.residual, ddof=1)), published["err_std"])
     assert [p.unit for p in emps.parameters] == ["kg", "N*s/m", "N", "N"]
 
 
+def test_emps_idim_ls_with_scipy_s_filters_is_within_the_issue_s_tolerances():
+    """The same processing with SciPy's conventions (sosfiltfilt's and decimate's edges, the first
+    sample of ten kept) and the recorded time stamps: within the tolerances of issue 15 -- 0.5 % on
+    M and Fc, 1 % on Fv and the offset (measured: Fv 0.18 % low, the offset 0.47 % high); the
+    residual is 1 % larger than the paper's (109.83 N against 108.76 N)."""
+    case = load_case(EMPS)
+    case = set_values(case, {"analyses.identify.processing.convention": "scipy", "analyses.identify.processing.time_base": "recorded"})
+    result = mechsim.identify(case)
+    published = REFERENCE["IDIM_LS_published"]
+    np.testing.assert_allclose(result[MASS].value, published["M1"][0], rtol=0.005)
+    np.testing.assert_allclose(result[COULOMB].value, published["FC1"][0], rtol=0.005)
+    np.testing.assert_allclose(result[VISCOUS].value, published["FV1"][0], rtol=0.01)
+    np.testing.assert_allclose(-result[OFFSET].value, published["OF1"][0], rtol=0.01)
+    np.testing.assert_allclose(result.condition_number, published["cond"], rtol=1e-3)
+    np.testing.assert_allclose(result.relative_error * 100, published["relerr_pct"], rtol=0.015)
+    assert abs(result[VISCOUS].value / published["FV1"][0] - 1) > 1e-3  # the conventions do differ
+
+
 def test_emps_cross_validation_on_the_pulses_record(emps):
-    """The paper's Script_IDIM_LS_CTV on DATA_EMPS_PULSES: relative error 5.9824 %, cond 26.0217,
-    error norm 169.4876."""
+    """The paper's Script_IDIM_LS_CTV on DATA_EMPS_PULSES, every printed digit: relative error
+    5.9824 %, cond 26.0217, error norm 169.4876, deviation of the error 3.4039."""
     published = REFERENCE["IDIM_LS_cross_validation_pulses"]
-    np.testing.assert_allclose(emps.validation.relative_error * 100, published["relerr_pct"], rtol=0.005)
-    np.testing.assert_allclose(emps.validation.condition_number, published["cond"], rtol=1e-3)
-    np.testing.assert_allclose(emps.validation.residual_norm, published["error_norm"], rtol=0.005)
+    _printed(emps.validation.relative_error * 100, published["relerr_pct"])
+    _printed(emps.validation.condition_number, published["cond"])
+    _printed(emps.validation.residual_norm, published["error_norm"])
+    _printed(float(np.std(emps.validation.residual, ddof=1)), published["err_std"])
 
 
 def _without_offset(case):
@@ -62,22 +92,22 @@ def _without_offset(case):
     return set_values(case, {"analyses.identify.parameters": unknowns, OFFSET: 0.0})
 
 
-def test_emps_asymmetric_friction_matches_the_published_estimates():
+def test_emps_asymmetric_friction_gives_the_published_estimates():
     """EMPS paper section 4.2 (Script_IDIM_LS_Asym_Fric): M 95.1540, Fv+ 166.7061, Fc+ 20.1440,
-    Fv- 240.4236, Fc- 20.6277, relative error 3.1117 %, cond 26.0197; standard deviations 0.0827,
-    1.2326, 0.1088, 1.2346, 0.1091 as printed there. The residual is 2.4 % larger here than the
-    paper's (84.9 N against 82.88 N), and the relative error and standard deviations with it."""
+    Fv- 240.4236, Fc- 20.6277, relative error 3.1117 %, cond 26.0197, every printed digit; the
+    standard deviations 0.0827, 1.2326, 0.1088, 1.2346, 0.1091 as printed there (with the
+    paper's r - 1)."""
     result = mechsim.identify(_without_offset(load_case(EMPS)), friction="asymmetric")
     published = REFERENCE["IDIM_LS_asymmetric_friction"]
-    expected = {MASS: (published["M1"], 0.0827, 0.005), VISCOUS + "+": (published["FV1p"], 1.2326, 0.01),
-                COULOMB + "+": (published["FC1p"], 0.1088, 0.005), VISCOUS + "-": (published["FV1m"], 1.2346, 0.01),
-                COULOMB + "-": (published["FC1m"], 0.1091, 0.005)}
+    expected = {MASS: (published["M1"], 0.0827), VISCOUS + "+": (published["FV1p"], 1.2326),
+                COULOMB + "+": (published["FC1p"], 0.1088), VISCOUS + "-": (published["FV1m"], 1.2346),
+                COULOMB + "-": (published["FC1m"], 0.1091)}
     assert set(result.names) == set(expected)
-    for path, (value, std, rtol) in expected.items():
-        np.testing.assert_allclose(result[path].value, value, rtol=rtol)
-        np.testing.assert_allclose(result[path].std, std, rtol=0.03)
-    np.testing.assert_allclose(result.relative_error * 100, published["relerr_pct"], rtol=0.03)
-    np.testing.assert_allclose(result.condition_number, published["cond"], rtol=1e-3)
+    for path, (value, std) in expected.items():
+        _printed(result[path].value, value)
+        _printed(_paper_std(result[path].std, result.samples, 5), std)
+    _printed(result.relative_error * 100, published["relerr_pct"])
+    _printed(result.condition_number, published["cond"])
     assert not any(p.writable for p in result.parameters if p.path.endswith(("+", "-")))
 
 
@@ -123,7 +153,9 @@ def test_the_written_case_validates_and_reproduces_the_fit(tmp_path, cli, emps):
     # the identified values, evaluated without estimating anything, give the reported fit
     np.testing.assert_allclose(again.estimation.initial_relative_error, emps.relative_error, rtol=1e-8)
     np.testing.assert_allclose(again.validation.initial_relative_error, emps.validation.relative_error, rtol=1e-8)
-    np.testing.assert_allclose([p.value for p in again.parameters], [p.value for p in emps.parameters], rtol=1e-9)
+    # estimated again from the identified values: the same to the rounding of the decimation filter in MATLAB's
+    # transfer-function form (measured: 2.5e-9 on the offset, 2e-7 of its standard deviation)
+    np.testing.assert_allclose([p.value for p in again.parameters], [p.value for p in emps.parameters], rtol=1e-8)
 
 
 def test_the_json_document_is_the_issue_s(cli, emps):
@@ -146,7 +178,7 @@ def test_the_table_names_each_unknown_with_unit_and_errors(cli):
     out = result.stdout
     assert "IDIM-LS, 2480 equations, condition number 25.99" in out
     assert "model.bodies[load].mass" in out and " kg" in out
-    assert "relative error: estimation 4.124 %" in out and "validation 5.996 %" in out
+    assert "relative error: estimation 4.083 %" in out and "validation 5.982 %" in out
 
 
 @pytest.mark.slow
@@ -249,7 +281,7 @@ def test_the_report_has_the_identification_section(tmp_path, bundled_result):
     write_outputs(result, tmp_path / "emps_identify")
     html = (tmp_path / "emps_identify" / "report.html").read_text(encoding="utf-8")
     section = html[html.index('<section id="identification">'):]
-    assert "model.bodies[load].mass" in section and "4.124" in section and "5.996" in section
+    assert "model.bodies[load].mass" in section and "4.083" in section and "5.982" in section
     assert section.count("<svg") == 3  # estimation fit, validation fit, correlation map
     for name in ("identify_parameters", "identify_correlation", "identify_estimation", "identify_validation"):
         assert (tmp_path / "emps_identify" / f"{name}.csv").is_file()

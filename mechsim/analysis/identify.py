@@ -70,36 +70,112 @@ FRF_FLOOR = 1.0e-3
 
 
 # ----------------------------------------------------------------------------- processing
+def sample_step(time: np.ndarray, time_base: str = "recorded") -> float:
+    """The record's step [s]: the mean, ``(t_end - t_0)/(n - 1)``, for ``time_base`` uniform (the
+    record must be evenly sampled to within 1 %), else the median one."""
+    steps = np.diff(time)
+    if steps.size == 0:
+        raise AnalysisError("a record of one sample has no step")
+    if time_base != "uniform":
+        return float(np.median(steps))
+    step = float(time[-1] - time[0]) / steps.size
+    worst = float(np.max(np.abs(steps - step)))
+    if not step > 0 or worst > 1e-2 * step:
+        raise AnalysisError(f"time_base uniform: the record's steps differ from their mean {step:.6g} s by up to "
+                            f"{worst:.3g} s (more than 1 %): it was not sampled by one clock, or has gaps")
+    return step
+
+
+def matlab_filtfilt(b: np.ndarray, a: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Forward-backward filtering along axis 0 as MATLAB's ``filtfilt(b, a, x)`` does it: the
+    transfer function, an odd extension of ``3 (n - 1)`` samples at each end (``n`` the longer
+    of ``b`` and ``a``; SciPy's ``filtfilt`` takes ``3 n``) and the filter started in its steady
+    state for the first extended sample."""
+    from scipy import signal
+
+    pad = 3 * (max(len(a), len(b)) - 1)
+    if values.shape[0] <= pad:
+        raise AnalysisError(f"the zero-phase filter needs more than {pad} samples, the record has {values.shape[0]}")
+    return signal.filtfilt(b, a, values, axis=0, padtype="odd", padlen=pad)
+
+
 def derivatives(time: np.ndarray, positions: np.ndarray, filter_order: int | None = None,
-                cutoff_hz: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                cutoff_hz: float | None = None, *, convention: str = "scipy",
+                time_base: str = "recorded") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Filtered positions, velocities and accelerations of each column of ``positions`` [SI].
 
     The zero-phase Butterworth low-pass (when ``cutoff_hz`` is given) is
-    :func:`mechsim.analysis.compare.lowpass_zero_phase`; the derivatives are central differences
-    (``numpy.gradient``, second order inside, one-sided at the two ends).
+    :func:`mechsim.analysis.compare.lowpass_zero_phase` (convention ``scipy``) or
+    :func:`matlab_filtfilt` of the transfer function (``matlab``, as the EMPS paper's
+    Script_IDIM_LS.m); the derivatives are central differences (``numpy.gradient``, second order
+    inside, one-sided at the two ends) on the recorded time stamps, or on the record's mean step
+    for ``time_base`` uniform (:func:`sample_step`: a fixed-clock record whose stamps are rounded
+    -- the EMPS record's ``t`` wanders by 2e-5 of a step -- would put that rounding into the
+    accelerations).
     """
     q = np.array(positions, dtype=float, copy=True)
+    spacing = sample_step(time, "uniform") if time_base == "uniform" else time
     if cutoff_hz is not None:
-        for j in range(q.shape[1]):
-            q[:, j] = lowpass_zero_phase(time, q[:, j], filter_order or 4, cutoff_hz)
-    v = np.gradient(q, time, axis=0)
-    a = np.gradient(v, time, axis=0)
+        if convention == "matlab":
+            from scipy import signal
+
+            nyquist = 0.5 / sample_step(time, time_base)
+            if not 0 < cutoff_hz < nyquist:
+                raise AnalysisError(f"filter cut-off {cutoff_hz:g} Hz must lie below the Nyquist frequency {nyquist:g} Hz of the record")
+            b, a = signal.butter(filter_order or 4, cutoff_hz / nyquist)
+            q = matlab_filtfilt(b, a, q)
+        else:
+            for j in range(q.shape[1]):
+                q[:, j] = lowpass_zero_phase(time, q[:, j], filter_order or 4, cutoff_hz)
+    v = np.gradient(q, spacing, axis=0)
+    a = np.gradient(v, spacing, axis=0)
     return q, v, a
 
 
-def decimate(values: np.ndarray, factor: int) -> np.ndarray:
-    """Parallel filtering and decimation along axis 0: ``scipy.signal.decimate`` (Chebyshev I,
-    order 8, 0.05 dB ripple, cut-off 0.8 of the new Nyquist frequency, forward and backward),
-    keeping samples 0, factor, 2*factor, ... (MATLAB's ``decimate`` keeps the last sample instead;
-    on EMPS that moves the estimates by less than 0.03 %). The pass band ripples between 1 and
-    -0.1 dB (0.05 dB each way); every column and the forces see the same gain, so the estimates
-    do not."""
+def decimation_kept(samples: int, factor: int, convention: str = "scipy") -> slice:
+    """The samples :func:`decimate` keeps: ``0, r, 2r, ...`` (SciPy), or MATLAB's, which end on
+    the last sample: from ``r - (r ceil(n/r) - n) - 1`` (0-based) in steps of ``r``."""
+    if factor <= 1:
+        return slice(None)
+    if convention == "matlab":
+        kept = -(-samples // factor)
+        return slice(factor - (factor * kept - samples) - 1, samples, factor)
+    return slice(0, samples, factor)
+
+
+def _matlab_decimation_filter(factor: int):
+    """MATLAB ``decimate``'s filter: Chebyshev I of order 8, 0.05 dB ripple, cut-off 0.8/r of
+    Nyquist, the order lowered until its gain at the cut-off is -0.05 dB to 1e-6 dB."""
+    from scipy import signal
+
+    ripple, cutoff = 0.05, 0.8 / factor
+    for order in range(8, 0, -1):
+        b, a = signal.cheby1(order, ripple, cutoff)
+        z = np.exp(-1j * np.pi * cutoff)
+        gain_db = 20 * np.log10(abs(np.polyval(b[::-1], z) / np.polyval(a[::-1], z)))
+        if np.any(b != 0) and abs(gain_db + ripple) <= 1e-6:
+            return b, a
+    raise AnalysisError(f"decimate {factor}: no stable Chebyshev filter for so large a factor (MATLAB: decimate in steps)")
+
+
+def decimate(values: np.ndarray, factor: int, convention: str = "scipy") -> np.ndarray:
+    """Parallel filtering and decimation along axis 0. Convention ``scipy``:
+    ``scipy.signal.decimate`` (Chebyshev I, order 8, 0.05 dB ripple, cut-off 0.8 of the new
+    Nyquist frequency, second-order sections forward and backward), keeping samples 0, factor,
+    2*factor, ...; ``matlab``: MATLAB's ``decimate`` (the same filter as a transfer function,
+    :func:`matlab_filtfilt`, the kept samples ending on the last one: :func:`decimation_kept`).
+    The two differ by the edges and by which samples are kept; on EMPS that moves Fv by 0.2 %.
+    The pass band ripples between 1 and -0.1 dB (0.05 dB each way); every column and the forces
+    see the same gain, so the estimates do not."""
     if factor <= 1:
         return values
     from scipy import signal
 
     if values.shape[0] <= 27 * factor:
         raise AnalysisError(f"decimate {factor}: the record has only {values.shape[0]} samples")
+    if convention == "matlab":
+        b, a = _matlab_decimation_filter(factor)
+        return matlab_filtfilt(b, a, values)[decimation_kept(values.shape[0], factor, convention)]
     return signal.decimate(values, factor, axis=0, zero_phase=True)
 
 
@@ -198,9 +274,11 @@ class LinearFit:
     weights: np.ndarray | None = None
 
 
-def _identifiable(w: np.ndarray, names: tuple[str, ...]) -> None:
+def check_identifiable(w: np.ndarray, names: tuple[str, ...]) -> None:
     """Refuse a fit whose columns are nearly dependent, judged on the columns scaled to unit norm
-    (so the units of the parameters do not matter): its condition number above 1e10."""
+    (so the units of the parameters do not matter): its condition number above 1e10. (IDIM-LS
+    checks its columns before the parallel filtering too: a filter's rounding, 1e-9 of the
+    columns for MATLAB's transfer-function form, hides an exact dependence.)"""
     norms = np.linalg.norm(w, axis=0)
     dead = [names[i] for i in np.nonzero(norms == 0)[0]]
     if dead:
@@ -236,7 +314,7 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
     rows, count = w.shape
     if rows <= count:
         raise AnalysisError(f"{rows} equations for {count} parameters: the record is too short")
-    _identifiable(w, names)
+    check_identifiable(w, names)
     estimate, *_ = np.linalg.lstsq(w, y, rcond=None)
     weights = None
     if weighted and blocks is not None:
@@ -258,7 +336,7 @@ def linear_least_squares(w: np.ndarray, y: np.ndarray, *, names: tuple[str, ...]
                 break
     else:
         ww, yw = w, y
-    _identifiable(ww, names)
+    check_identifiable(ww, names)
     condition = float(np.linalg.cond(ww))
     residual_w = yw - ww @ estimate
     sigma2 = float(residual_w @ residual_w) / (rows - count)
@@ -364,7 +442,7 @@ def nonlinear_least_squares(residual: Callable[[np.ndarray], np.ndarray], start:
     dof = r.size - start.size
     if dof <= 0:
         raise AnalysisError(f"{r.size} residuals for {start.size} parameters")
-    _identifiable(jacobian, names)
+    check_identifiable(jacobian, names)
     condition = float(np.linalg.cond(jacobian * np.where(estimate != 0, np.abs(estimate), 1.0)[None, :]))
     sigma2 = float(r @ r) / dof
     covariance = sigma2 * np.linalg.inv(jacobian.T @ jacobian)

@@ -1130,11 +1130,21 @@ class IdentifyProcessingSpec:
     skip_start: int = spec("Samples dropped at the start, after filtering and differentiation.", default=0, minimum=0)
     skip_end: int = spec("Samples dropped at the end.", default=0, minimum=0)
     decimate: int = spec("Parallel filtering and decimation: each column of the observation matrix and the measured forces "
-                         "pass SciPy's decimation filter (Chebyshev I, order 8, zero phase, cut-off 0.8 times the new "
-                         "Nyquist frequency) and one sample in this many is kept (1: none).", default=1, minimum=1)
+                         "pass the decimation filter (Chebyshev I, order 8, zero phase, cut-off 0.8 times the new "
+                         "Nyquist frequency; SciPy's or MATLAB's decimate, see convention) and one sample in this many is "
+                         "kept (1: none).", default=1, minimum=1)
     min_speed: float | None = spec("Drop the samples (after decimation) where a friction contact slides slower than this "
                                    "[m/s or rad/s]: at rest and at reversals friction is not the sign law of the model.",
                                    default=None, quantity=True, minimum=0.0, exclusive=True, default_doc="keep every sample")
+    time_base: Literal["recorded", "uniform"] = spec(
+        "Differentiate on the recorded time stamps, or on the record's mean step (t_end - t_0)/(n - 1): for a record "
+        "sampled by a fixed clock whose stamps are rounded or jitter (the EMPS record's t wanders by 2e-5 of a step; a CAN "
+        "capture's are arrival times). Steps more than 1 % from the mean are an error.", default="recorded")
+    convention: Literal["scipy", "matlab"] = spec(
+        "Edges of the zero-phase filters and the samples decimation keeps: scipy (sosfiltfilt, scipy.signal.decimate: "
+        "samples 0, r, 2r, ...) or matlab (MATLAB's filtfilt and decimate: transfer functions, an odd extension of 3 times "
+        "the filter order, the kept samples ending on the last one), to reproduce results computed in MATLAB, such as the "
+        "EMPS paper's.", default="scipy")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -1155,7 +1165,8 @@ class OutputErrorSpec:
 @dataclass(frozen=True, kw_only=True)
 class FrfSpec:
     """Frequency-response fit: Welch's H1 estimate with its coherence, then the linear model's
-    response fitted to it (relative complex error weighted by the coherence)."""
+    response fitted to it (the complex error weighted by the inverse standard deviation of H1,
+    from the coherence and the number of averaged segments)."""
 
     __example__ = "{input: motor_force, output: sensor_velocity, segment: 1 s, window: boxcar, overlap: 0}"
 

@@ -7,8 +7,9 @@ import pytest
 from scipy import signal
 from scipy.optimize import curve_fit
 
-from mechsim.analysis.identify import (decimate, derivatives, element_modes, estimate_frf, inverse_dynamics,
-                                       linear_least_squares, model_frf, nonlinear_least_squares, residual_correlation)
+from mechsim.analysis.identify import (decimate, decimation_kept, derivatives, element_modes, estimate_frf, inverse_dynamics,
+                                       linear_least_squares, matlab_filtfilt, model_frf, nonlinear_least_squares,
+                                       residual_correlation, sample_step)
 from mechsim.errors import AnalysisError
 
 
@@ -95,6 +96,71 @@ def test_decimation_keeps_the_pass_band_and_one_sample_in_factor():
     sos = signal.cheby1(8, 0.05, 0.08, output="sos")
     gain = abs(signal.sosfreqz(sos, worN=[2.0], fs=1000.0)[1][0]) ** 2
     np.testing.assert_allclose(y[50:-50], gain * np.sin(2 * np.pi * 2.0 * t[::10])[50:-50], atol=5e-4)
+
+
+def _matlab_filtfilt_as_documented(b, a, x):
+    """MATLAB's filtfilt.m, step by step: nfact = 3 (nfilt - 1) reflected samples at each end
+    (2 x(1) - x(nfact+1:-1:2), ...), filter(b, a, y, zi y(1)) forward, then backward, the padding cut."""
+    nfact = 3 * (max(len(a), len(b)) - 1)
+    y = np.concatenate([2 * x[0] - x[nfact:0:-1], x, 2 * x[-1] - x[-2:-nfact - 2:-1]])
+    zi = signal.lfilter_zi(b, a)
+    y, _ = signal.lfilter(b, a, y, zi=zi * y[0])
+    y = y[::-1]
+    y, _ = signal.lfilter(b, a, y, zi=zi * y[0])
+    return y[::-1][nfact:-nfact]
+
+
+def test_matlab_filtfilt_is_matlab_s_algorithm():
+    rng = np.random.default_rng(4)
+    x = np.cumsum(rng.standard_normal(3000))
+    for b, a in (signal.butter(4, 0.2), signal.cheby1(8, 0.05, 0.08)):
+        np.testing.assert_allclose(matlab_filtfilt(b, a, x[:, None])[:, 0], _matlab_filtfilt_as_documented(b, a, x),
+                                   rtol=1e-9, atol=1e-9 * np.max(np.abs(x)))
+
+
+@pytest.mark.parametrize("samples, factor", [(24792, 10), (24790, 10), (1001, 7), (500, 3)])
+def test_matlab_decimation_keeps_samples_ending_on_the_last(samples, factor):
+    """MATLAB's decimate.m: nout = ceil(nd/r), nbeg = r - (r nout - nd), odata = y(nbeg:r:nd), 1-based."""
+    nout = -(-samples // factor)
+    nbeg = factor - (factor * nout - samples)
+    expected = np.arange(nbeg, samples + 1, factor) - 1
+    np.testing.assert_array_equal(np.arange(samples)[decimation_kept(samples, factor, "matlab")], expected)
+    assert expected[-1] == samples - 1 and expected.size == nout
+    np.testing.assert_array_equal(np.arange(samples)[decimation_kept(samples, factor)], np.arange(0, samples, factor))
+
+
+def test_matlab_decimation_is_its_chebyshev_filter_forward_and_backward():
+    """decimate(x, 10) as MATLAB's: cheby1(8, 0.05, 0.8/10) through filtfilt, the kept samples; and
+    for a factor too large for order 8 (r = 40) the order MATLAB's loop lowers it to, the first
+    whose gain at the cut-off is -0.05 dB to 1e-6 dB."""
+    rng = np.random.default_rng(6)
+    x = np.cumsum(rng.standard_normal(4000))
+    for factor, order in ((10, 8), (40, 6)):
+        b, a = signal.cheby1(order, 0.05, 0.8 / factor)
+        expected = _matlab_filtfilt_as_documented(b, a, x)[decimation_kept(x.size, factor, "matlab")]
+        np.testing.assert_allclose(decimate(x[:, None], factor, "matlab")[:, 0], expected, rtol=1e-9, atol=1e-9 * np.max(np.abs(x)))
+        _, h = signal.freqz(*signal.cheby1(order + 1, 0.05, 0.8 / factor), worN=[0.8 / factor * np.pi])
+        assert order == 8 or abs(20 * np.log10(abs(h[0])) + 0.05) > 1e-6  # the higher order failed MATLAB's test
+
+
+def test_uniform_time_base_differentiates_on_the_mean_step():
+    """Stamps rounded as the EMPS record's (a jitter of 2e-5 of the 1 ms step): on the recorded
+    stamps the acceleration of sin(w t) takes the rounding's noise (0.06 % of its amplitude here); on the mean step it is the
+    closed form of the central differences, -sin(w t) sin^2(w h)/h^2."""
+    h, omega = 1e-3, 2 * np.pi * 5.0
+    k = np.arange(5000)
+    stamps = k * h + 2e-8 * np.random.default_rng(8).uniform(-1, 1, k.size)
+    x = np.sin(omega * k * h)[:, None]
+    mean = sample_step(stamps, "uniform")
+    assert mean == pytest.approx(h, rel=1e-8)  # the end stamps' rounding over 4999 steps: at most 8e-9
+    _, _, a = derivatives(stamps, x, time_base="uniform")
+    inside = slice(2, -2)
+    expected = -np.sin(omega * k * h) * (np.sin(omega * h) / mean) ** 2  # samples of sin(w k h), differenced on the mean step
+    np.testing.assert_allclose(a[inside, 0], expected[inside], rtol=0, atol=1e-9 * omega**2)
+    _, _, recorded = derivatives(stamps, x)
+    assert np.max(np.abs(recorded[inside, 0] - expected[inside])) > 2e-4 * omega**2  # measured: 5.7e-4 of the amplitude
+    with pytest.raises(AnalysisError, match="time_base uniform: the record's steps differ from their mean"):
+        sample_step(np.delete(stamps, 100), "uniform")  # a lost sample
 
 
 def _mass_on_a_spring(backlash=0.0, coulomb=0.0):
