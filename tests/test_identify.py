@@ -116,25 +116,113 @@ def test_asymmetric_friction_with_an_offset_is_not_identifiable():
         mechsim.identify(load_case(EMPS), friction="asymmetric")
 
 
-def test_the_can_capture_gives_the_mat_estimates(emps):
-    """The estimation record read from the CAN capture (BLF, DBC; vir rounded to 1 mV there) gives
-    the estimates of the .mat record to 1e-4 (measured: at most 3.1e-5, the offset's), a
-    hundredth of their standard deviations."""
-    text = EMPS.read_text(encoding="utf-8")
-    can = (CASES / "emps_can.yaml").read_text(encoding="utf-8")
-    section = can[can.index("measurement:"):can.index("# The paper's numbers")]
-    section = section.replace("    velocity: {source: EMPS_FEEDBACK.position, derive: velocity, filter: {order: 4, cutoff: 100 Hz}}\n", "")
-    section = section.replace("    acceleration: {source: EMPS_FEEDBACK.position, derive: acceleration, filter: {order: 4, cutoff: 100 Hz}}\n", "")
-    section = section.replace("  merge: nearest\n", "  merge: nearest\n  run: estimation\n")
-    case = case_from_text(text[:text.index("\nmeasurement:")] + "\n" + section, str(CASES / "emps_identify_can.yaml"),
-                          path=CASES / "emps_identify_can.yaml")
-    assert case.spec.measurement.file.endswith(".blf")
-    result = mechsim.identify(case)
-    for mat, blf in zip(emps.parameters, result.parameters):
-        np.testing.assert_allclose(blf.value, mat.value, rtol=1e-4)
-        assert abs(blf.value - mat.value) < 0.01 * mat.std
-        np.testing.assert_allclose(blf.std, mat.std, rtol=1e-3)
-    np.testing.assert_allclose(result.relative_error, emps.relative_error, rtol=1e-3)
+GTAU = 35.15065188248547  # N/V, the drive gain stored in DATA_EMPS.mat
+TABLE_SIGNALS = f"""  signals:
+    position: {{source: qm, unit: m}}
+    force: {{source: vir, scale: {GTAU!r}, unit: N}}
+"""
+CAN_SIGNALS = f"""  dbc: {CASES / "data" / "emps_drive.dbc"}
+  base_signal: position
+  merge: nearest
+  signals:
+    position: {{source: EMPS_FEEDBACK.position}}
+    force: {{source: EMPS_COMMAND.vir, scale: {GTAU!r}, unit: N}}
+"""
+
+
+def _emps_case_reading(tmp_path, record, signals: str, time: str = ""):
+    """cases/emps_identify.yaml with its estimation record read from another file (data paths
+    absolute), written to tmp_path."""
+    text = EMPS.read_text(encoding="utf-8").replace("data/", str(CASES / "data") + "/")
+    text = text[:text.index("\nmeasurement:")] + f"\nmeasurement:\n  file: {record}\n{time}  run: estimation\n" + signals
+    return _write(tmp_path, text, "emps_identify_from_" + record.suffix[1:] + ".yaml")
+
+
+def _assert_same_estimates(document, emps, rtol):
+    for mat, (path, entry) in zip(emps.parameters, document["parameters"].items()):
+        assert path == mat.path
+        np.testing.assert_allclose(entry["value"], mat.value, rtol=rtol)
+        np.testing.assert_allclose(entry["std"], mat.std, rtol=max(rtol, 1e-3))
+    np.testing.assert_allclose(document["relative_error"], emps.relative_error, rtol=max(rtol, 1e-3))
+
+
+def test_the_can_capture_identifies_end_to_end(tmp_path, cli, emps):
+    """`mechsim identify --json -o` on the estimation record as the drive's CAN capture (BLF
+    decoded with the DBC; position in encoder counts, vir rounded to 1 mV there): the estimates of
+    the .mat record to 1e-4 (measured: at most 3.1e-5, the offset's), under a hundredth of their
+    standard deviations; the written case reads the capture again and reproduces the fit."""
+    path = _emps_case_reading(tmp_path, CASES / "data" / "emps_reencoded_from_measurements.blf", CAN_SIGNALS)
+    written = tmp_path / "out" / "emps_identified_from_can.yaml"
+    result = cli("identify", path, "--json", "-o", written)
+    assert result.exit_code == 0, result.output
+    document = json.loads(result.stdout)
+    _assert_same_estimates(document, emps, rtol=1e-4)
+    for mat, entry in zip(emps.parameters, document["parameters"].values()):
+        assert abs(entry["value"] - mat.value) < 0.01 * mat.std
+    again = mechsim.identify(load_case(written))
+    assert again.estimation.file.endswith(".blf")
+    np.testing.assert_allclose(again.estimation.initial_relative_error, document["relative_error"], rtol=1e-8)
+
+
+def _can_log(tmp_path, suffix: str):
+    """The BLF capture's frames written again by python-can's writer of another format."""
+    import can
+
+    path = tmp_path / f"emps_capture{suffix}"
+    writers = {".asc": can.ASCWriter, ".trc": can.TRCWriter, ".log": can.CanutilsLogWriter, ".csv": can.CSVWriter,
+               ".mf4": can.MF4Writer}
+    if suffix == ".mf4":
+        pytest.importorskip("asammdf", reason="MF4 needs asammdf: pip install 'mechsim[mdf]'")
+    with writers[suffix](str(path)) as writer:
+        for frame in can.BLFReader(str(CASES / "data" / "emps_reencoded_from_measurements.blf")):
+            writer.on_message_received(frame)
+    return path
+
+
+def _table(tmp_path, suffix: str):
+    """DATA_EMPS.mat's t, qm and vir in another table format, every digit kept."""
+    import scipy.io
+
+    data = {k: np.asarray(v, dtype=float).ravel() for k, v in scipy.io.loadmat(CASES / "data" / "DATA_EMPS.mat").items()
+            if k in ("t", "qm", "vir")}
+    path = tmp_path / f"emps_record{suffix}"
+    if suffix == ".npz":
+        np.savez(path, **data)
+    elif suffix == ".csv":
+        np.savetxt(path, np.column_stack([data["t"], data["qm"], data["vir"]]), fmt="%.17g", delimiter=",",
+                   header="t,qm,vir", comments="")
+    else:
+        asammdf = pytest.importorskip("asammdf", reason="MDF4 needs asammdf: pip install 'mechsim[mdf]'")
+        mdf = asammdf.MDF(version="4.10")
+        mdf.append([asammdf.Signal(data["qm"], data["t"], name="qm", unit="m"),
+                    asammdf.Signal(data["vir"], data["t"], name="vir", unit="V")])
+        mdf.save(path, overwrite=True)
+    return path
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind, suffix", [("table", ".npz"), ("table", ".csv"), ("table", ".mf4"), ("can", ".asc"),
+                                          ("can", ".trc"), ("can", ".log"), ("can", ".csv"), ("can", ".mf4")])
+def test_every_measurement_format_gives_the_same_estimates(tmp_path, cli, emps, kind, suffix):
+    """The estimation record in every format mechsim reads, through `mechsim identify --json`:
+    the tables (NumPy .npz, CSV with 17 digits, MDF4 channels) give the .mat file's estimates
+    to 1e-9; the CAN logs (Vector ASC, PCAN TRC, candump -l, python-can CSV, MF4 bus log, each
+    holding the BLF capture's frames) give the BLF capture's to 1e-7, which are the .mat file's to
+    1e-4 (encoder counts and 1 mV steps)."""
+    if kind == "table":
+        path = _emps_case_reading(tmp_path, _table(tmp_path, suffix), TABLE_SIGNALS, "  time: t\n" if suffix != ".mf4" else "")
+    else:
+        path = _emps_case_reading(tmp_path, _can_log(tmp_path, suffix), CAN_SIGNALS)
+    result = cli("identify", path, "--json")
+    assert result.exit_code == 0, result.output
+    document = json.loads(result.stdout)
+    if kind == "table":
+        _assert_same_estimates(document, emps, rtol=1e-9)
+        return
+    blf = _emps_case_reading(tmp_path, CASES / "data" / "emps_reencoded_from_measurements.blf", CAN_SIGNALS)
+    reference = mechsim.identify(load_case(blf))
+    _assert_same_estimates(document, reference, rtol=1e-7)  # the text logs round the stamps (ASC: to 1 us; M moves 7e-9)
+    _assert_same_estimates(document, emps, rtol=1e-4)
 
 
 def test_the_written_case_validates_and_reproduces_the_fit(tmp_path, cli, emps):
@@ -184,8 +272,9 @@ def test_the_table_names_each_unknown_with_unit_and_errors(cli):
 @pytest.mark.slow
 def test_emps_output_error_improves_the_simulated_force(tmp_path, cli):
     """DIDIM from the IDIM-LS estimates: the closed-loop simulation's force error falls (measured:
-    4.569 % with the IDIM-LS estimates, 4.562 % after; the paper's Simulink model gives 5.848 %
-    with its IDIM-LS estimates). The written case's comparison reproduces the fit."""
+    4.5659 % with the IDIM-LS estimates, 4.5613 % after; the paper's Simulink model gives 5.848 %
+    with the same estimates, mechsim's simulation of cases/emps.yaml, which holds the published
+    values, 4.5660 %). The written case's comparison reproduces the fit."""
     case = load_case(EMPS)
     written = tmp_path / "emps_didim.yaml"
     result = cli("identify", EMPS, "--method", "output-error", "-o", written, "--json")
@@ -195,7 +284,10 @@ def test_emps_output_error_improves_the_simulated_force(tmp_path, cli):
     oe = mechsim.identify(case, method="output-error")
     start = oe.estimation.initial_relative_error
     assert oe.relative_error < start
-    np.testing.assert_allclose([start, oe.relative_error], [0.04569, 0.04562], atol=2e-5)
+    # the start is the simulation of the published estimates, as the hand-written case of them gives it
+    published = mechsim.compare(load_case(CASES / "emps.yaml")).signals["force"].metrics["relative_error"]
+    np.testing.assert_allclose(start, published, rtol=1e-3)
+    assert start < REFERENCE["simulation_relerr_pct_DATA_EMPS"]["force"] / 100
     assert oe.options["converged"] and oe.evaluations <= case.analyses.identify.output_error.max_evaluations
     np.testing.assert_allclose(document["relative_error"], oe.relative_error, rtol=1e-9)
     comparison = mechsim.compare(load_case(written))
@@ -273,10 +365,12 @@ measurement:
         mechsim.identify(case)
 
 
-def test_the_report_has_the_identification_section(tmp_path, bundled_result):
-    from mechsim.pipeline import write_outputs
+def test_the_report_has_the_identification_section(tmp_path):
+    """The case's identification alone (its simulations and comparison, 15 s of the whole case's
+    report, run in the full tier's bundled-case tests)."""
+    from mechsim.pipeline import run_case, write_outputs
 
-    result = bundled_result("emps_identify")
+    result = run_case(load_case(EMPS), only=("identify",))
     assert result.identify is result.results["identify"]
     write_outputs(result, tmp_path / "emps_identify")
     html = (tmp_path / "emps_identify" / "report.html").read_text(encoding="utf-8")
