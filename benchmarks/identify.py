@@ -35,6 +35,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import mechsim  # noqa: E402
+from mechsim.case.checks import headers_read_once  # noqa: E402
 from mechsim.identification import idim_ls, records  # noqa: E402
 
 CASE = ROOT / "cases" / "emps_identify.yaml"
@@ -88,8 +89,11 @@ def main() -> None:
     t_read_plain, record = best_of(args.repeat, read_record)
     t_plain, (plain, plain_cond) = best_of(args.repeat, lambda: plain_idim_ls(record))
     t_read, (estimation, validation) = best_of(args.repeat, lambda: records(case, spec))
-    t_analysis, result = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=None))
-    t_both, both = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=validation))
+    t_reread, _ = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=None))
+    with headers_read_once():  # as mechsim.identify runs it
+        t_analysis, result = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=None))
+    with headers_read_once():
+        t_both, both = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=validation))
     t_call, _ = best_of(args.repeat, lambda: mechsim.identify(case))
     ours = np.array([[p.value for p in result.parameters], [p.std for p in result.parameters]])
     ours[0, 3] = -ours[0, 3]  # mechsim's offset acts on the load: the paper's with the opposite sign
@@ -97,6 +101,8 @@ def main() -> None:
     print(f"plain SciPy script: read {t_read_plain:7.3f} s   IDIM-LS {t_plain:7.3f} s")
     print(f"mechsim:            read {t_read:7.3f} s   IDIM-LS {t_analysis:7.3f} s (analysis time, target <= 0.5 s: "
           f"{'met' if t_analysis <= 0.5 else 'NOT MET'})   ratio mechsim/plain {t_analysis / t_plain:5.1f}")
+    print(f"  the same, each substituted case's check reading the .mat headers again (no headers_read_once) {t_reread:7.3f} s: "
+          f"the cache saves {100 * (1 - t_analysis / t_reread):.0f} % of the analysis")
     print(f"  with the validation record {t_both:7.3f} s;  the whole mechsim.identify call (files read, case checked) {t_call:7.3f} s")
     print(f"  largest relative difference: estimates {difference[0]:.1e}, standard deviations {difference[1]:.1e}, "
           f"cond(W) {abs(result.condition_number / plain_cond - 1):.1e}")

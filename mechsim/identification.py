@@ -699,17 +699,20 @@ def frf_fit(case: Case, spec, *, estimation: Record, validation: Record | None) 
 def identify(case: Case, spec, *, method: str | None = None, friction: str | None = None) -> IdentificationResult:
     """Run the identification a case's ``analyses.identify`` section describes (``method`` and
     ``friction`` override it)."""
+    from .case.checks import headers_read_once
+
     method = method or spec.method
     if friction is not None and method != "idim-ls" and friction != "symmetric":
         raise CaseError([case.problem(f"{IDENTIFY}.friction", "asymmetric friction is an IDIM-LS option")])
     if method == "frf" and spec.frf is None:
         raise CaseError([case.problem(IDENTIFY, "method frf needs an frf section (input, output, segment)")])
-    estimation, validation = records(case, spec)
-    if method == "idim-ls":
-        return idim_ls(case, spec, estimation=estimation, validation=validation, friction=friction)
-    if method == "output-error":
-        return output_error(case, spec, estimation=estimation, validation=validation)
-    return frf_fit(case, spec, estimation=estimation, validation=validation)
+    with headers_read_once():  # every substituted case is checked; its files do not change meanwhile
+        estimation, validation = records(case, spec)
+        if method == "idim-ls":
+            return idim_ls(case, spec, estimation=estimation, validation=validation, friction=friction)
+        if method == "output-error":
+            return output_error(case, spec, estimation=estimation, validation=validation)
+        return frf_fit(case, spec, estimation=estimation, validation=validation)
 
 
 def identified_values(result: IdentificationResult, case: Case, spec) -> dict[str, float]:

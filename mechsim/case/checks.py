@@ -7,6 +7,8 @@ fixed dimension; here we check what needs the whole model, e.g. that a stiffness
 
 from __future__ import annotations
 
+import contextlib
+
 from pathlib import Path
 
 from ..io.formats import CAN_LOG_SUFFIXES, MEASUREMENT_SUFFIXES, file_problem
@@ -99,15 +101,47 @@ def measurement_header(spec: CaseSpec, ctx: Context, base_dir: Path | None, m=No
     from ..errors import DataError
     from ..io.measurements import pdo_mapping, read_header
 
-    try:
-        header = read_header(target, database=database, pdos=pdo_mapping(m.pdo), separator=m.separator, decimal=m.decimal,
-                             allow_truncated=m.allow_truncated)
-    except DataError as exc:
-        key = f"{prefix}.dbc" if database is not None and Path(exc.file) == database else f"{prefix}.file"
-        ctx.error(key, str(exc))
-        return None
+    identity = (_file_identity(target), _file_identity(database) if database is not None else None, repr(m.pdo), m.separator,
+                m.decimal, m.allow_truncated)
+    header = _HEADERS.get(identity) if _HEADERS is not None else None
+    if header is None:
+        try:
+            header = read_header(target, database=database, pdos=pdo_mapping(m.pdo), separator=m.separator,
+                                 decimal=m.decimal, allow_truncated=m.allow_truncated)
+        except DataError as exc:
+            key = f"{prefix}.dbc" if database is not None and Path(exc.file) == database else f"{prefix}.file"
+            ctx.error(key, str(exc))
+            return None
+        if _HEADERS is not None:
+            _HEADERS[identity] = header
     ctx.shared[cache_key] = header
     return header
+
+
+#: headers read inside :func:`headers_read_once`, by the identity of the files and the options
+_HEADERS: dict[tuple, object] | None = None
+
+
+@contextlib.contextmanager
+def headers_read_once():
+    """Within this block every measurement file's header is read once: for a case checked again
+    value by value (mechsim identify substitutes each parameter vector into the case and checks
+    it as a loaded case), where a .mat file's list of variables decompresses each one -- 0.03 s
+    a check on EMPS, 40 % of its IDIM-LS (benchmarks/identify.py). Outside it every check reads
+    the files as they are."""
+    global _HEADERS
+    outer = _HEADERS
+    if outer is None:
+        _HEADERS = {}
+    try:
+        yield
+    finally:
+        _HEADERS = outer
+
+
+def _file_identity(path: Path) -> tuple:
+    stat = path.stat()
+    return str(path.resolve()), stat.st_mtime_ns, stat.st_size
 
 
 def check_model_file(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:

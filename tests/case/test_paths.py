@@ -159,3 +159,38 @@ def test_edit_keeps_comments_and_relocates_data_files(tmp_path):
 def test_schema_objects_stay_frozen(case):
     with pytest.raises(dataclasses.FrozenInstanceError):
         case.model.bodies[0].inertia = 2.0  # type: ignore[misc]
+
+
+def test_headers_are_read_once_inside_the_block_only(tmp_path, monkeypatch):
+    """mechsim identify checks a case per parameter vector inside headers_read_once: there a
+    measurement file's header is read once; outside, every check reads the file as it is now
+    (rewritten with another unit in its header, the next check sees it)."""
+    from mechsim.case.checks import headers_read_once
+    from mechsim.io import measurements
+
+    record = tmp_path / "record.csv"
+    record.write_text("t,x [m]\n0,0\n0.001,0.1\n0.002,0.2\n", encoding="utf-8")
+    case = case_from_text("""\
+model:
+  type: lumped
+  bodies: [{name: load, mass: 5 kg}]
+  inputs: [{name: F, force_on: load}]
+  outputs: [{name: x, position_of: load}]
+analyses:
+  simulate: {duration: 0.002 s}
+measurement:
+  file: record.csv
+  signals: {x: {source: x}}
+""", str(tmp_path / "case.yaml"), path=tmp_path / "case.yaml")
+    reads = []
+    original = measurements.read_header
+    monkeypatch.setattr(measurements, "read_header", lambda *a, **k: reads.append(a[0]) or original(*a, **k))
+    with headers_read_once():
+        for mass in (6.0, 7.0, 8.0):
+            assert paths.get_value(paths.set_values(case, {"model.bodies[load].mass": mass}), "model.bodies[0].mass") == mass
+    assert len(reads) == 1
+    paths.set_values(case, {"model.bodies[load].mass": 6.0})
+    assert len(reads) == 2
+    record.write_text("t,x [N]\n0,0\n0.001,0.1\n0.002,0.2\n", encoding="utf-8")
+    with pytest.raises(CaseError, match=r"measured in N \(by the column header of record.csv\), but 'x' is simulated in m"):
+        paths.set_values(case, {"model.bodies[load].mass": 7.0})
