@@ -376,7 +376,11 @@ def test_the_report_has_the_identification_section(tmp_path):
     html = (tmp_path / "emps_identify" / "report.html").read_text(encoding="utf-8")
     section = html[html.index('<section id="identification">'):]
     assert "model.bodies[load].mass" in section and "4.083" in section and "5.982" in section
-    assert section.count("<svg") == 3  # estimation fit, validation fit, correlation map
+    assert section.count("<figure><svg") == section.count("<svg") == 3  # estimation fit, validation fit, correlation map
+    assert "['" not in section and "108.76 N" in section and "169.49 N" in section  # residual norms with their unit
+    summary = html[html.index('<section id="summary">'):html.index('<section id="case">')]
+    assert "95.10894 ± 0.109 kg (0.114 %)" in summary and "relative error 5.982 % (23.34 % with the start values)" in summary
+    assert "compares with no measurement" not in summary
     for name in ("identify_parameters", "identify_correlation", "identify_estimation", "identify_validation"):
         assert (tmp_path / "emps_identify" / f"{name}.csv").is_file()
     summary = json.loads((tmp_path / "emps_identify" / "summary.json").read_text(encoding="utf-8"))

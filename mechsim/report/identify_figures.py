@@ -76,11 +76,34 @@ def correlation_map(result):
     for i in range(n):
         for j in range(n):
             value = correlation[i, j]
-            axis.text(j, i, f"{value:.2f}", ha="center", va="center", fontsize=7,
+            text = f"{value:.2f}"
+            axis.text(j, i, "0.00" if text == "-0.00" else text, ha="center", va="center", fontsize=7,
                       color="white" if abs(value) > 0.6 else "black")
     figure.colorbar(image, ax=axis, shrink=0.8, label="correlation [-]")
     axis.set_title("correlation of the estimates (numbers as in the parameter table)", fontsize=8)
     return figure
+
+
+METHODS = {"idim-ls": "IDIM-LS", "output-error": "output error (DIDIM)", "frf": "FRF fit"}
+
+
+def summary_rows(result) -> tuple[list[tuple[str, str]], str]:
+    """The report summary's rows of an identification (each estimate with its standard deviation
+    and unit, the fit on each record) and its conclusion (the notes, counted)."""
+    from . import formats as f
+
+    rows = [(p.path, f"{f.num(p.value, 7)} ± {f.num(p.std, 3)} {p.unit} ({f.percent(p.relative_std_percent / 100)} %)")
+            for p in result.parameters]
+    for fit in (result.estimation, result.validation):
+        if fit is not None:
+            text = f"relative error {f.percent(fit.relative_error, 4)} %"
+            if fit.initial_relative_error is not None:
+                text += f" ({f.percent(fit.initial_relative_error, 4)} % with the start values)"
+            rows.append((f"{fit.name} record", text))
+    conclusion = f"{METHODS[result.method]}, condition number {f.num(result.condition_number, 5)}."
+    if result.notes:
+        conclusion += f" {f.plural(len(result.notes), 'note')} on the statistics in the section."
+    return rows, conclusion
 
 
 def identification_figures(result) -> dict:

@@ -300,6 +300,12 @@ def summary_items(case_result) -> list[dict]:
         conclusion = (f"All {len(comparison.checks)} acceptance checks passed." if comparison.checks and not failed else
                       f"{len(failed)} of {len(comparison.checks)} acceptance checks failed." if failed else "No acceptance limits given.")
         item("comparison", "Simulation against measurement", rows, conclusion)
+    identification = results.get("identify")
+    if identification is not None:
+        from .identify_figures import summary_rows
+
+        rows, conclusion = summary_rows(identification)
+        item("identification", "Identification", rows, conclusion)
     return items
 
 
