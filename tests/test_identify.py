@@ -267,6 +267,9 @@ def test_the_table_names_each_unknown_with_unit_and_errors(cli):
     assert "IDIM-LS, 2480 equations, condition number 25.99" in out
     assert "model.bodies[load].mass" in out and " kg" in out
     assert "relative error: estimation 4.083 %" in out and "validation 5.982 %" in out
+    # the paper's error norm (108.7569) and deviation of the error (2.1843, with r - 1: 2.186 with r - p)
+    assert "residual norm: 108.76 N, standard deviation 2.186 N" in out
+    assert "\n      0.00   1.00  -0.90   0.00\n" in out  # the correlation matrix: Fv and Fc at -0.90
 
 
 @pytest.mark.slow

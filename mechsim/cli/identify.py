@@ -76,6 +76,11 @@ def _number(value: float, digits: int = 6) -> str:
     return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}g}"
 
 
+def _correlation(value: float) -> str:
+    text = f"{value:6.2f}" if math.isfinite(value) else "     -"
+    return "  0.00" if text == " -0.00" else text
+
+
 def format_identification(name: str, result) -> str:
     """A plain-text table of the estimates and the fit metrics."""
     width = max(len(p.path) for p in result.parameters)
@@ -94,6 +99,18 @@ def format_identification(name: str, result) -> str:
         if result.validation.initial_relative_error is not None:
             line += f" (start values {_number(100 * result.validation.initial_relative_error, 4)} %)"
     lines.append(line)
+    if result.method == "idim-ls":  # the norm of the unweighted equations; sigma of the weighted ones (1 when weighted)
+        unit = f" {fit.units[0]}" if len(set(fit.units)) == 1 else ""
+        sigma_unit = "" if result.options.get("weighting") == "weighted" else unit
+        lines.append(f"  residual norm: {_number(result.residual_norm, 5)}{unit}, standard deviation "
+                     f"{_number(result.residual_std, 4)}{sigma_unit}")
+    else:
+        lines.append(f"  residual norm (weighted, dimensionless): {_number(result.residual_norm, 5)}, standard deviation "
+                     f"{_number(result.residual_std, 4)}")
+    if len(result.parameters) > 1:
+        lines.append("  correlation of the estimates (rows and columns in the table's order):")
+        for row in result.correlation:
+            lines.append("    " + " ".join(_correlation(value) for value in row))
     for mode in result.modes:
         measured = f"{mode['measured_hz']:.5g} Hz measured" if mode.get("measured_hz") is not None else "no measured peak"
         lines.append(f"  mode {mode['number']}: {mode['frequency_hz']:.5g} Hz, damping {_number(mode['damping_ratio'], 3)} "
