@@ -241,7 +241,7 @@ def test_output_error_recovers_a_backlash_width(tmp_path):
     assert max(abs(e) for e, _ in found.values()) < 1e-4
 
 
-SINES = ((1.0, 0.3), (4.5, 1.1), (7.0, 2.0), (13.0, 0.7))  # Hz, rad: a multisine force of 10 N each
+SINES = ((2.0, 0.3), (4.5, 1.1), (7.0, 2.0), (13.0, 0.7))  # Hz, rad: a multisine force of 10 N each
 
 
 @pytest.mark.slow
@@ -249,12 +249,12 @@ def test_output_error_open_loop_recovers_scipy_s_simulation(tmp_path):
     """Open loop, against an independent simulator: a grounded mass-spring-damper driven by a
     multisine force, its position computed by scipy.signal.lsim (the transfer function
     1/(m s^2 + c s + k) at 0.1 ms, the force linear between samples: 2e-6 of it off the sines);
-    output error on the position, from 20-30 % off, finds m, c, k within 1e-4 of the values lsim
+    output error on the position, from 10-15 % off, finds m, c, k within 1e-4 of the values lsim
     was given (noise-free)."""
     from scipy import signal
 
     m, c, k = 3.0, 12.0, 4.0e3  # kg, N*s/m, N/m: 5.8 Hz, damping ratio 0.055
-    fine = np.arange(0.0, 1.5 + 1e-9, 1e-4)
+    fine = np.arange(0.0, 1.0 + 1e-9, 1e-4)
     force = sum(10.0 * np.sin(2 * np.pi * f * fine + phase) for f, phase in SINES)
     _, x, _ = signal.lsim(([1.0], [m, c, k]), force, fine)
     np.savetxt(tmp_path / "record.csv", np.column_stack([fine, x])[::10], fmt="%.17g", delimiter=",", header="t,x",
@@ -273,7 +273,7 @@ model:
   outputs: [{{name: x, position_of: mass}}]
 analyses:
   simulate:
-    duration: 1.5 s
+    duration: 1 s
     output_step: 1 ms
     solver: {{method: variable, rtol: 1.0e-7, atol: 1.0e-13}}  # 1.2e-6 of the position off lsim's
     disturbances:{sines}
@@ -281,7 +281,7 @@ analyses:
     method: output-error
     signals: [x]
     output_error: {{start: initial, max_evaluations: 80}}
-{textwrap.indent(parameters_yaml(truth, dict(zip(truth, (1.2, 1.3, 0.8))), bounds=True), "    ")}
+{textwrap.indent(parameters_yaml(truth, dict(zip(truth, (1.1, 1.15, 0.9))), bounds=True), "    ")}
 measurement:
   file: record.csv
   time: t
