@@ -533,6 +533,16 @@ def _unit(record: Record, name: str) -> str:
     return format_dimension(dimension)
 
 
+def _validation_notes(validation: FitRecord, estimation: FitRecord) -> list[str]:
+    """A fit that lowers the estimation record's error and raises the validation record's is said
+    so: the refinement fits that record, not the system."""
+    if validation.initial_relative_error is None or validation.relative_error <= validation.initial_relative_error:
+        return []
+    return [f"the fit lowered the estimation record's relative error ({100 * estimation.initial_relative_error:.4g} % -> "
+            f"{100 * estimation.relative_error:.4g} %) but raised the validation record's ({100 * validation.initial_relative_error:.4g} % "
+            f"-> {100 * validation.relative_error:.4g} %): the change of the estimates is not confirmed by the second record"]
+
+
 def output_error(case: Case, spec, *, estimation: Record, validation: Record | None) -> IdentificationResult:
     """Output error (DIDIM) on the case's records: see :mod:`mechsim.analysis.identify`."""
     unknown = unknowns(case, spec)
@@ -586,6 +596,7 @@ def output_error(case: Case, spec, *, estimation: Record, validation: Record | N
         vkeep, vsimulated = simulated_record(substituted(case, unknown, fit.estimate), validation, names)
         _, vstart = simulated_record(substituted(case, unknown, start), validation, names)
         validation_fit = _oe_record("validation", validation, names, vmeasured, vkeep, vsimulated, vstart)
+        notes.extend(_validation_notes(validation_fit, estimation_fit))
     std = np.sqrt(np.diag(fit.covariance))
     parameters = tuple(EstimatedParameter(u.path, float(v), float(s), float(i), u.lower, u.upper, u.unit)
                        for u, v, s, i in zip(unknown, fit.estimate, std, start))
@@ -673,6 +684,7 @@ def frf_fit(case: Case, spec, *, estimation: Record, validation: Record | None) 
         vfit = model_frf(system.linear, settings.input, settings.output, vf)
         vstart = model_frf(build_system(substituted(case, unknown, start)).linear, settings.input, settings.output, vf)
         validation_fit = record_of("validation", validation, vf, vestimate.response[vuse], vfit, vstart, vestimate.coherence[vuse])
+        notes.extend(_validation_notes(validation_fit, estimation_fit))
     modal = modal_analysis(system.linear, rigid_body_modes=system.rigid_body_modes)
     peaks = resonances(frequency, measured)
     modes = []

@@ -291,6 +291,9 @@ def test_emps_output_error_improves_the_simulated_force(tmp_path, cli):
     published = mechsim.compare(load_case(CASES / "emps.yaml")).signals["force"].metrics["relative_error"]
     np.testing.assert_allclose(start, published, rtol=1e-3)
     assert start < REFERENCE["simulation_relerr_pct_DATA_EMPS"]["force"] / 100
+    # the pulses record's error rises (measured: 5.2623 % -> 5.2723 %): the refinement is not confirmed, and it says so
+    assert oe.validation.relative_error > oe.validation.initial_relative_error
+    assert any("not confirmed by the second record" in note for note in oe.notes)
     assert oe.options["converged"] and oe.evaluations <= case.analyses.identify.output_error.max_evaluations
     np.testing.assert_allclose(document["relative_error"], oe.relative_error, rtol=1e-9)
     comparison = mechsim.compare(load_case(written))
