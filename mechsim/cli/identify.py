@@ -105,7 +105,8 @@ def format_identification(name: str, result) -> str:
         lines.append(f"  residual norm: {_number(result.residual_norm, 5)}{unit}, standard deviation "
                      f"{_number(result.residual_std, 4)}{sigma_unit}")
     else:
-        lines.append(f"  residual norm (weighted, dimensionless): {_number(result.residual_norm, 5)}, standard deviation "
+        how = "each signal over its measured norm" if result.method == "output-error" else "weighted by 1/std(H1)"
+        lines.append(f"  residual norm ({how}, dimensionless): {_number(result.residual_norm, 5)}, standard deviation "
                      f"{_number(result.residual_std, 4)}")
     if len(result.parameters) > 1:
         lines.append("  correlation of the estimates (rows and columns in the table's order):")
