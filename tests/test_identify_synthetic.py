@@ -245,19 +245,27 @@ SINES = ((2.0, 0.3), (4.5, 1.1), (7.0, 2.0), (13.0, 0.7))  # Hz, rad: a multisin
 
 
 @pytest.mark.slow
-def test_output_error_open_loop_recovers_scipy_s_simulation(tmp_path):
-    """Open loop, against an independent simulator: a grounded mass-spring-damper driven by a
-    multisine force, its position computed by scipy.signal.lsim (the transfer function
-    1/(m s^2 + c s + k) at 0.1 ms, the force linear between samples: 2e-6 of it off the sines);
-    output error on the position, from 10-15 % off, finds m, c, k within 1e-4 of the values lsim
-    was given (noise-free)."""
+def test_output_error_open_loop_is_curve_fit_on_scipy_s_simulation(tmp_path):
+    """Open loop, against an independent simulator and an independent fit: a grounded
+    mass-spring-damper driven by a multisine force, its position computed by scipy.signal.lsim
+    (1/(m s^2 + c s + k) at 0.1 ms, the force linear between samples: 2e-6 of it off the sines)
+    plus 0.5 % white noise (seeded). Output error on the position, from 10-15 % off, gives
+    scipy.optimize.curve_fit's estimates with lsim as the model (to 5 % of their standard
+    deviations), its standard deviations (to 2 %: finite-difference sensitivities) and
+    correlations (to 0.03), and the truth within 3 of those standard deviations."""
     from scipy import signal
+    from scipy.optimize import curve_fit
 
     m, c, k = 3.0, 12.0, 4.0e3  # kg, N*s/m, N/m: 5.8 Hz, damping ratio 0.055
     fine = np.arange(0.0, 1.0 + 1e-9, 1e-4)
     force = sum(10.0 * np.sin(2 * np.pi * f * fine + phase) for f, phase in SINES)
-    _, x, _ = signal.lsim(([1.0], [m, c, k]), force, fine)
-    np.savetxt(tmp_path / "record.csv", np.column_stack([fine, x])[::10], fmt="%.17g", delimiter=",", header="t,x",
+
+    def position(_, mass, damping, stiffness):  # lsim's position at the record's 1 ms samples
+        return signal.lsim(([1.0], [mass, damping, stiffness]), force, fine)[1][::10]
+
+    x = position(None, m, c, k)
+    x = x + 0.005 * np.std(x) * np.random.default_rng(20).standard_normal(x.size)
+    np.savetxt(tmp_path / "record.csv", np.column_stack([fine[::10], x]), fmt="%.17g", delimiter=",", header="t,x",
                comments="")
     truth = {"model.bodies[mass].mass": m, "model.couplings[spring].damping": c, "model.couplings[spring].stiffness": k}
     sines = "".join(f"\n      - {{input: F, signal: {{type: sine, amplitude: 10 N, frequency: {f} Hz, phase: {phase}}}}}"
@@ -289,6 +297,16 @@ measurement:
 """, encoding="utf-8")
     result = mechsim.identify(mechsim.load_case(case))
     assert result.options["converged"]
-    for path, value in truth.items():
-        np.testing.assert_allclose(result[path].value, value, rtol=1e-4)
-    assert result.estimation.initial_relative_error > 0.1 and result.relative_error < 1e-4
+    starts = [p.initial for p in result.parameters]
+    popt, pcov = curve_fit(position, None, x, p0=starts)
+    std = np.sqrt(np.diag(pcov))
+    estimates = np.array([result[path].value for path in truth])
+    # measured: 0.021, 0.001, 0.020 standard deviations (3.6e-6 of m and k, whose relative std is 1.7e-4): the two
+    # simulators differ by 1.2e-6, the fit stops at a relative change of 1e-5
+    np.testing.assert_allclose((estimates - popt) / std, 0.0, atol=0.05)
+    # the sensitivities by forward differences of the simulation (relative step 1e-3): measured 1.4 % on the standard
+    # deviations of m and k (correlated at 0.94, which magnifies the sensitivities' error), 0.05 % on c's
+    np.testing.assert_allclose([result[path].std for path in truth], std, rtol=0.02)
+    np.testing.assert_allclose(result.correlation, pcov / np.outer(std, std), rtol=0, atol=0.03)
+    assert np.all(np.abs(estimates - list(truth.values())) < 3 * std)
+    assert result.estimation.initial_relative_error > 0.1
