@@ -4,9 +4,10 @@ least squares, and mechsim's output error (DIDIM), side by side in one process.
     python benchmarks/identify.py [--repeat 5] [--skip-output-error]
 
 The plain script is the EMPS paper's Script_IDIM_LS.m in SciPy: the .mat file read, qm filtered
-(4th-order Butterworth at 100 Hz, forward and backward), central differences, 49 samples dropped,
-the columns [qdd, qd, sign(qd), 1] and the force decimated by 10 (scipy.signal.decimate), lstsq,
-the standard deviations and cond(W). mechsim builds the same equations from the case
+(4th-order Butterworth at 100 Hz, forward and backward, MATLAB's filtfilt edges), central
+differences at the mean step, 49 samples dropped, the columns [qdd, qd, sign(qd), 1] and the
+force decimated by 10 (MATLAB's decimate: Chebyshev I through filtfilt, the samples ending on the
+last), lstsq, the standard deviations and cond(W). mechsim builds the same equations from the case
 (cases/emps_identify.yaml): every column from the drive train's inverse model, evaluated through
 the case paths and proved linear, plus the validation record.
 
@@ -34,6 +35,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import mechsim  # noqa: E402
+from mechsim.case.checks import headers_read_once  # noqa: E402
 from mechsim.identification import idim_ls, records  # noqa: E402
 
 CASE = ROOT / "cases" / "emps_identify.yaml"
@@ -46,14 +48,19 @@ def read_record():
 
 
 def plain_idim_ls(record) -> np.ndarray:
-    """The paper's script in SciPy: (estimates, std, cond)."""
-    sos = signal.butter(4, 100.0 / 500.0, output="sos")
-    q = signal.sosfiltfilt(sos, record["qm"])
-    dq = np.gradient(q, record["t"])
-    ddq = np.gradient(dq, record["t"])
+    """The paper's script in SciPy, with MATLAB's filtfilt edges (3 (n - 1) samples) and
+    decimate's kept samples (ending on the last), as the case asks: (estimates, std, cond)."""
+    b, a = signal.butter(4, 100.0 / 500.0)
+    q = signal.filtfilt(b, a, record["qm"], padlen=12)
+    step = (record["t"][-1] - record["t"][0]) / (record["t"].size - 1)
+    dq = np.gradient(q, step)
+    ddq = np.gradient(dq, step)
     w = np.column_stack([ddq, dq, np.sign(dq), np.ones_like(q)])[49:]
     y = record["gtau"][0] * record["vir"][49:]
-    wd, yd = signal.decimate(w, 10, axis=0), signal.decimate(y, 10)
+    bd, ad = signal.cheby1(8, 0.05, 0.08)
+    first = 10 - (10 * -(-y.size // 10) - y.size) - 1
+    wd = signal.filtfilt(bd, ad, w, axis=0, padlen=24)[first::10]
+    yd = signal.filtfilt(bd, ad, y, padlen=24)[first::10]
     theta, *_ = np.linalg.lstsq(wd, yd, rcond=None)
     e = yd - wd @ theta
     std = np.sqrt(e @ e / (yd.size - 4) * np.diag(np.linalg.inv(wd.T @ wd)))
@@ -82,8 +89,11 @@ def main() -> None:
     t_read_plain, record = best_of(args.repeat, read_record)
     t_plain, (plain, plain_cond) = best_of(args.repeat, lambda: plain_idim_ls(record))
     t_read, (estimation, validation) = best_of(args.repeat, lambda: records(case, spec))
-    t_analysis, result = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=None))
-    t_both, both = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=validation))
+    t_reread, _ = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=None))
+    with headers_read_once():  # as mechsim.identify runs it
+        t_analysis, result = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=None))
+    with headers_read_once():
+        t_both, both = best_of(args.repeat, lambda: idim_ls(case, spec, estimation=estimation, validation=validation))
     t_call, _ = best_of(args.repeat, lambda: mechsim.identify(case))
     ours = np.array([[p.value for p in result.parameters], [p.std for p in result.parameters]])
     ours[0, 3] = -ours[0, 3]  # mechsim's offset acts on the load: the paper's with the opposite sign
@@ -91,6 +101,8 @@ def main() -> None:
     print(f"plain SciPy script: read {t_read_plain:7.3f} s   IDIM-LS {t_plain:7.3f} s")
     print(f"mechsim:            read {t_read:7.3f} s   IDIM-LS {t_analysis:7.3f} s (analysis time, target <= 0.5 s: "
           f"{'met' if t_analysis <= 0.5 else 'NOT MET'})   ratio mechsim/plain {t_analysis / t_plain:5.1f}")
+    print(f"  the same, each substituted case's check reading the .mat headers again (no headers_read_once) {t_reread:7.3f} s: "
+          f"the cache saves {100 * (1 - t_analysis / t_reread):.0f} % of the analysis")
     print(f"  with the validation record {t_both:7.3f} s;  the whole mechsim.identify call (files read, case checked) {t_call:7.3f} s")
     print(f"  largest relative difference: estimates {difference[0]:.1e}, standard deviations {difference[1]:.1e}, "
           f"cond(W) {abs(result.condition_number / plain_cond - 1):.1e}")
