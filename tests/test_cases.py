@@ -7,9 +7,11 @@ from mechsim.pipeline import write_outputs
 from tests.conftest import CASES
 
 ALL_CASES = sorted(CASES.glob("*.yaml"))
-# the costliest bundled cases (2-4 s each) run in the full tier only; the others in the default one
+# the costliest bundled cases (2-8 s each on a loaded machine) run in the full tier only; the others in the
+# default one (each kind of model stays in it through its own tests)
 SLOW_CASES = {"sicomat_5m4s_frf_synthetic", "belt_drive", "stewart_bldc", "emps_identify", "rail_contact_s1002_uic60",
-              "rail_manchester_straight", "rail_manchester_curves"}
+              "rail_manchester_straight", "rail_manchester_curves", "stewart_platform", "stewart_dietmaier",
+              "stewart_compliant_legs", "lf10", "cdplayer", "emps_pulses", "emps_can", "double_pendulum"}
 
 
 def test_there_are_cases():

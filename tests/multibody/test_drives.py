@@ -160,6 +160,7 @@ def test_leg_forces_differ_from_the_prescribed_motions_by_the_tracking_errors_in
     assert np.max(np.abs(residual)) <= 0.02 * np.max(np.abs(difference))
 
 
+@pytest.mark.slow
 def test_currents_stay_within_the_drive_limit(bundled_result):
     run = bundled_result("stewart_bldc").simulate.runs["heave_roll"]
     peak = max(np.max(np.abs(run[f"leg{i}:motor_current"])) for i in range(1, 7))
