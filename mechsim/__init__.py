@@ -36,6 +36,8 @@ _PUBLIC = {
     "identify": "mechsim.api",
     "kinematics": "mechsim.api",
     "write_outputs": "mechsim.api",
+    "plan_sweep": "mechsim.api",
+    "run_sweep": "mechsim.api",
     "CaseResult": "mechsim.pipeline",
     "MechsimError": "mechsim.errors",
     "CaseError": "mechsim.errors",

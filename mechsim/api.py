@@ -54,9 +54,11 @@ if TYPE_CHECKING:
     from .models.system import System
     from .pipeline import CaseResult
     from .reduction.base import ReductionResult
+    from .sweep import SweepPlan, SweepResult
 
 __all__ = ["Case", "load_case", "case_from_text", "run_case", "build_system", "simulate", "modal_analysis", "reduce",
-           "frequency_analysis", "tune", "compare", "identify", "kinematics", "write_outputs"]
+           "frequency_analysis", "tune", "compare", "identify", "kinematics", "write_outputs",
+           "plan_sweep", "run_sweep"]
 
 
 def _case(case: Case | str | os.PathLike) -> Case:
@@ -244,3 +246,26 @@ def write_outputs(result: CaseResult, output_dir: str | os.PathLike, *, pdf: boo
     from .pipeline import write_outputs as write
 
     return write(result, output_dir, pdf=pdf)
+
+
+def plan_sweep(case: Case | str | os.PathLike) -> SweepPlan:
+    """The points of the case's ``analyses.sweep`` (grid or Monte Carlo), validated."""
+    from .sweep import plan_sweep as plan
+
+    return plan(_case(case))
+
+
+def run_sweep(case: Case | str | os.PathLike | SweepPlan, output_dir: str | os.PathLike, *, scheduler: str | None = None,
+          workers: int | None = None, resume: bool = False, retries: int = 3, progress: Callable[[str], None] | None = None,
+          client=None) -> SweepResult:
+    """Run the case's sweep on Dask (a LocalCluster, or ``scheduler`` ``tcp://HOST:PORT``) into
+    ``output_dir/sweep.parquet``; ``resume`` runs only the points missing there."""
+    from pathlib import Path
+
+    from .sweep import SweepPlan
+    from .sweep import plan_sweep as plan
+    from .sweep import run_sweep as run
+
+    chosen = case if isinstance(case, SweepPlan) else plan(_case(case))
+    return run(chosen, Path(output_dir), scheduler=scheduler, workers=workers, resume=resume, retries=retries,
+                     progress=progress, client=client)

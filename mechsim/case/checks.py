@@ -44,6 +44,10 @@ def check_case(spec: CaseSpec, ctx: Context, base_dir: Path | None) -> None:
         from .identify_checks import check_identify
 
         check_identify(spec, ctx, base_dir)
+    if spec.analyses.sweep is not None:
+        from .sweep_checks import check_sweep
+
+        check_sweep(spec, ctx)
 
 
 def _check_name(spec: CaseSpec, ctx: Context) -> None:

@@ -965,6 +965,81 @@ class KinematicsSpec:
     all: bool = spec("Also every real forward solution of the leg lengths.", default=False)
 
 
+# --------------------------------------------------------------------------- parameter studies
+#: analyses a sweep point may run (compare and identify need measured data of one experiment)
+SWEEP_ANALYSES = ("kinematics", "modal", "reduce", "frequency", "tune", "simulate", "torque_speed")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepParameterSpec:
+    """One axis of a sweep grid: the values a case path takes (the grid is every combination)."""
+
+    __exactly_one__ = (("values", "range"),)
+    __example__ = '{range: ["2 kg", "20 kg"], count: 10, spacing: log}'
+
+    values: tuple[float, ...] | None = spec("The values [SI of the key, or with its unit: '2e5 N/m'].", default=None,
+                                            quantity=True)
+    range: tuple[float, float] | None = spec("First and last value of an evenly spaced axis (both included).",
+                                             default=None, quantity=True)
+    count: int | None = spec("Values of a range.", default=None, minimum=2)
+    spacing: Literal["linear", "log"] = spec("Range spacing: even steps, or even ratios (log).", default="linear")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DistributionSpec:
+    """A Monte Carlo distribution of one case value."""
+
+    __exactly_one__ = (("normal", "uniform"),)
+    __example__ = "{uniform: [0.9, 1.1], relative: true}"
+
+    normal: tuple[float, float] | None = spec("Mean and standard deviation of a normal distribution.", default=None,
+                                              quantity=True)
+    uniform: tuple[float, float] | None = spec("Lower and upper bound of a uniform distribution.", default=None,
+                                               quantity=True)
+    relative: bool = spec("The numbers are factors on the case's own value (bare numbers: uniform [0.9, 1.1] is "
+                          "+-10 %).", default=False)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MonteCarloSpec:
+    """Random points: each case path drawn from its distribution (numpy's PCG64, one stream per path
+    spawned from the seed, so a path's draws do not depend on the other paths)."""
+
+    __example__ = "{samples: 500, seed: 1, distributions: {model.bodies[load].mass: {normal: [10.8 kg, 0.5 kg]}}}"
+
+    samples: int = spec("Number of points.", minimum=1)
+    seed: int = spec("Seed of the random generator (the same seed draws the same points).", minimum=0)
+    distributions: dict[str, DistributionSpec] = spec("Case path -> its distribution.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SensitivitySpec:
+    """Global sensitivity indices (Morris, Sobol by SALib): not supported yet -- a case that asks
+    for it is refused with this key."""
+
+    method: Literal["morris", "sobol"] = spec("Screening (morris) or variance-based (sobol) indices.")
+    samples: int = spec("Base samples.", minimum=1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepSpec:
+    """A parameter study (`mechsim sweep`): the case run at many points, each with some values
+    replaced (case paths, as in identify) and validated, on Dask workers; one row per point."""
+
+    __exactly_one__ = (("parameters", "monte_carlo", "sensitivity"),)
+    __example__ = ("{parameters: {model.couplings[k_load].stiffness: {values: [1e7, 2e7]}}, analyses: [modal], "
+                   "outputs: {f1: modal.first_flexible.frequency_hz}}")
+
+    parameters: dict[str, SweepParameterSpec] | None = spec("Grid: case path -> its values.", default=None)
+    monte_carlo: MonteCarloSpec | None = spec("Random points instead of a grid.", default=None)
+    sensitivity: SensitivitySpec | None = spec("Sensitivity indices instead of a grid (not supported yet).", default=None)
+    analyses: tuple[Literal["kinematics", "modal", "reduce", "frequency", "tune", "simulate", "torque_speed"], ...] = spec(
+        "Analyses run at every point, with the case's settings of each (or their defaults).")
+    outputs: dict[str, str] = spec("Column name -> result path of a number: modal.first_flexible.frequency_hz, "
+                                   "modal.modes[2].damping_ratio, frequency.speed.phase_margin_deg, "
+                                   "frequency.position.step.overshoot_percent, simulate.run.signals[x:load].peak.")
+
+
 @dataclass(frozen=True, kw_only=True)
 class AnalysesSpec:
     """What `mechsim run` does with the case."""
@@ -977,6 +1052,7 @@ class AnalysesSpec:
     torque_speed: TorqueSpeedSpec | None = spec("Static torque-speed curves of the motor.", default=None)
     identify: IdentifySpec | None = spec("Physical parameters from the measurement (`mechsim identify`).", default=None)
     kinematics: KinematicsSpec | None = spec("Stewart platform kinematics.", default=None)
+    sweep: SweepSpec | None = spec("Parameter study run by `mechsim sweep` (`mechsim run` leaves it out).", default=None)
 
 
 # --------------------------------------------------------------------------- measurement

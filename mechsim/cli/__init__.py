@@ -32,6 +32,7 @@ COMMANDS = {
     "reduce": "mechsim.cli.reduce:reduce",
     "run": "mechsim.cli.run:run",
     "simulate": "mechsim.cli.simulate:simulate",
+    "sweep": "mechsim.cli.sweep:sweep",
     "tune": "mechsim.cli.tune:tune",
     "schema": "mechsim.cli.schema:schema",
 }
@@ -48,6 +49,7 @@ Examples:
   mechsim tune cases/sicomat_5m4s_axis.yaml -o output/axis_tuned.yaml
   mechsim identify cases/emps_identify.yaml -o output/emps_identified.yaml
   mechsim batch cases/ --junit output/junit.xml --jobs 2 --timeout 600
+  mechsim sweep cases/sweep_5m4s_stiffness.yaml --workers 2
 
 Exit codes: 0 ok, 1 an acceptance check failed, 2 bad input, 3 an analysis failed.
 """
