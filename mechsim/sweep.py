@@ -124,11 +124,12 @@ def plan_sweep(case: Case) -> SweepPlan:
         kind = "monte_carlo"
         mc = sweep.monte_carlo
         parameters = tuple(mc.distributions)
-        streams = np.random.SeedSequence(mc.seed).spawn(len(parameters))
         columns = []
-        for path, stream in zip(parameters, streams):
+        for path in parameters:
             dist = mc.distributions[path]
-            rng = np.random.Generator(np.random.PCG64(stream))
+            # one stream per path, keyed by the path: its draws do not depend on the other paths
+            key = int.from_bytes(hashlib.sha256(path.encode()).digest()[:8], "little")
+            rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(mc.seed, spawn_key=(key,))))
             draws = rng.normal(*dist.normal, mc.samples) if dist.normal is not None else rng.uniform(*dist.uniform, mc.samples)
             if dist.relative:
                 draws = draws * float(get_value(case, path))
@@ -440,8 +441,8 @@ class SweepResult:
         One row per point, in point order (see the module docstring for the columns).
     table_path : Path
         The Parquet file of ``table``.
-    ran : int
-        Points run by this call (the others came from an interrupted sweep being resumed).
+    run_points : tuple of int
+        The points run by this call (the others came from an interrupted sweep being resumed).
     wall_time_s : float
     workers : int
         Workers of the cluster when the sweep started.
@@ -454,12 +455,16 @@ class SweepResult:
     plan: SweepPlan
     table: Any
     table_path: Path
-    ran: int
+    run_points: tuple[int, ...]
     wall_time_s: float
     workers: int
     scheduler: str
     resubmitted: int = 0
     notes: tuple[str, ...] = field(default=())
+
+    @property
+    def ran(self) -> int:
+        return len(self.run_points)
 
     @property
     def counts(self) -> dict[str, int]:
@@ -638,8 +643,14 @@ def run_sweep(plan: SweepPlan, output_dir: Path, *, scheduler: str | None = None
             link = dashboard_link(client)
             say(f"sweep: {plan.case.name}: {len(todo)} of {total} point(s) to run on {worker_count} worker(s) "
                 f"({where}){f', dashboard {link}' if link else ''}")
-            rows, resubmitted = _execute(client, plan, todo, table, counts, start, chunk_rows, chunk_seconds, retries, say,
-                                         len(finished))
+            try:
+                rows, resubmitted = _execute(client, plan, todo, table, counts, start, chunk_rows, chunk_seconds, retries,
+                                             say, len(finished))
+            except CaseError:  # an output path that leads nowhere: the sweep is wrong, nothing of it is kept
+                table.pending = []
+                table.clear()
+                meta_path.unlink(missing_ok=True)
+                raise
         finally:
             table.flush()  # an interrupted sweep keeps every finished point
             if own_client:
@@ -656,7 +667,7 @@ def run_sweep(plan: SweepPlan, output_dir: Path, *, scheduler: str | None = None
     notes = ()
     if resubmitted:
         notes = (f"{resubmitted} point submission(s) repeated after a worker was lost",)
-    return SweepResult(plan, full, output_dir / TABLE, len(rows), time.perf_counter() - start, worker_count, where,
+    return SweepResult(plan, full, output_dir / TABLE, tuple(sorted(r["point"] for r in rows)), time.perf_counter() - start, worker_count, where,
                        resubmitted, notes)
 
 

@@ -1003,7 +1003,7 @@ class DistributionSpec:
 @dataclass(frozen=True, kw_only=True)
 class MonteCarloSpec:
     """Random points: each case path drawn from its distribution (numpy's PCG64, one stream per path
-    spawned from the seed, so a path's draws do not depend on the other paths)."""
+    from the seed and the path's text, so a path's draws do not depend on the other paths)."""
 
     __example__ = "{samples: 500, seed: 1, distributions: {model.bodies[load].mass: {normal: [10.8 kg, 0.5 kg]}}}"
 

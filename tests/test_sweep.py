@@ -1,0 +1,346 @@
+"""mechsim sweep: plans, validation, result paths, and sweeps on real Dask clusters checked point by
+point against the same point run alone; the 5M4S first mode against numpy's eigenvalues of M, K
+written out here, and against the lumped formula f = sqrt(k / (m_structure + m_secondary)) / 2 pi."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mechsim import case_from_text, load_case
+from mechsim.case.paths import set_values
+from mechsim.errors import CaseError
+from mechsim.pipeline import run_case
+from mechsim.sweep import OutputPathError, plan_sweep, result_value, run_sweep
+
+from .conftest import CASES, ROOT
+
+AXIS = (CASES / "sicomat_5m4s_axis.yaml").read_text(encoding="utf-8").split("\nanalyses:")[0]
+# the 5M4S bodies and couplings (sicomat_5m4s_axis.yaml), for the independent eigenvalue check
+MASSES = {"structure": 3667.0, "secondary": 232.0, "primary": 92.35, "sensor": 27.2, "load": 10.8}
+SPRINGS = [("ground", "structure", 1.0e9), ("structure", "secondary", 1.0e12), ("primary", "sensor", 3.8e8),
+           ("primary", "load", 1.0e7)]
+
+
+def axis_case(sweep: str, tmp_path: Path | None = None, name: str = "sweep_test"):
+    text = AXIS.replace("name: sicomat_5m4s_axis", f"name: {name}") + "\nanalyses:\n  sweep:\n" + "\n".join(
+        "    " + line for line in sweep.strip("\n").splitlines()) + "\n"
+    if tmp_path is None:
+        return case_from_text(text)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+GRID = """
+parameters:
+  model.couplings[k_structure].stiffness: {values: ["5e8 N/m", "1e9 N/m", "2e9 N/m"]}
+  model.bodies[load].mass: {range: ["5 kg", "20 kg"], count: 2, spacing: log}
+analyses: [modal]
+outputs:
+  f1: modal.first_flexible.frequency_hz
+  zeta1: modal.first_flexible.damping_ratio
+  f3: modal.modes[3].frequency_hz
+"""
+
+
+def numpy_first_flexible_hz(masses: dict, springs: list) -> float:
+    """The lowest non-zero undamped frequency of K x = w^2 M x, from numpy's eigenvalues of M^-1 K."""
+    names = list(masses)
+    m = np.diag([masses[n] for n in names])
+    k = np.zeros((len(names), len(names)))
+    for a, b, stiffness in springs:
+        for x, y in ((a, b), (b, a)):
+            if x != "ground":
+                i = names.index(x)
+                k[i, i] += stiffness
+                if y != "ground":
+                    k[i, names.index(y)] -= stiffness
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(m, k)).real)
+    flexible = w2[w2 > 1e-6 * w2.max()]
+    return math.sqrt(flexible[0]) / (2 * math.pi)
+
+
+@pytest.fixture(scope="module")
+def threads_client():
+    """An in-process Dask cluster (threads): real scheduling, cheap to start, monkeypatching reaches the tasks."""
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            yield client
+
+
+def test_grid_points_in_order_with_log_spacing():
+    plan = plan_sweep(axis_case(GRID.replace("count: 2", "count: 3")))
+    assert plan.kind == "grid" and plan.units == ("N/m", "kg")
+    assert len(plan.points) == 9
+    np.testing.assert_allclose([p[1] for p in plan.points[:3]], [5.0, 10.0, 20.0], rtol=1e-15)  # geometric: sqrt(5*20)
+    assert [p[0] for p in plan.points[::3]] == [5e8, 1e9, 2e9]  # the first parameter varies slowest
+    assert plan.case.analyses.sweep is None and plan.case.analyses.modal is not None
+
+
+def test_monte_carlo_is_seeded_and_relative():
+    text = """
+monte_carlo:
+  samples: 400
+  seed: 7
+  distributions:
+    model.bodies[load].mass: {uniform: [0.9, 1.1], relative: true}
+    model.couplings[k_load].stiffness: {normal: [1.0e7 N/m, 1.0e5 N/m]}
+analyses: [modal]
+outputs: {f1: modal.first_flexible.frequency_hz}
+"""
+    one, two = plan_sweep(axis_case(text)), plan_sweep(axis_case(text))
+    assert one.points == two.points and one.digest == two.digest
+    other = plan_sweep(axis_case(text.replace("seed: 7", "seed: 8")))
+    assert other.points != one.points
+    mass = np.array([p[0] for p in one.points])
+    stiffness = np.array([p[1] for p in one.points])
+    assert mass.min() >= 0.9 * 10.8 and mass.max() <= 1.1 * 10.8
+    assert abs(mass.mean() / 10.8 - 1.0) < 0.01  # uniform on [0.9, 1.1]: sd of the mean 0.058/sqrt(400) = 0.003
+    assert abs(stiffness.mean() - 1e7) < 4 * 1e5 / 20 and abs(stiffness.std() / 1e5 - 1) < 0.15
+    # one stream per path: dropping the mass distribution leaves the stiffness draws as they were
+    alone = plan_sweep(axis_case(text.replace("    model.bodies[load].mass: {uniform: [0.9, 1.1], relative: true}\n", "")))
+    assert [p[0] for p in alone.points] == list(stiffness)
+
+
+@pytest.mark.parametrize("sweep, where, words", [
+    ("sensitivity: {method: sobol, samples: 64}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity", "not supported yet"),
+    ("parameters:\n  model.bodies[lod].mass: {values: [1.0]}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.parameters.model.bodies[lod].mass", "no item labelled 'lod'"),
+    ("parameters:\n  model.bodies[load].mass: {values: [1 N]}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.parameters.model.bodies[load].mass.values[0]", "expected kg"),
+    ("parameters:\n  model.bodies[load].mass: {range: [1, 2]}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.parameters.model.bodies[load].mass", "needs a count"),
+    ("parameters:\n  model.bodies[load].mass: {values: [1.0]}\nanalyses: [modal]\noutputs: {pm: frequency.speed.phase_margin_deg}",
+     "analyses.sweep.outputs.pm", "not an analysis the points run"),
+    ("parameters:\n  model.bodies[load].mass: {values: [1.0]}\nanalyses: [modal]\noutputs: {status: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.outputs.status", "a column of the sweep table"),
+])
+def test_sweep_section_errors_name_their_key(sweep, where, words):
+    with pytest.raises(CaseError) as raised:
+        axis_case(sweep)
+    assert any(p.path == where and words in p.message for p in raised.value.problems), raised.value
+
+
+def test_result_paths_on_the_result_objects():
+    case = axis_case(GRID)
+    plan = plan_sweep(case)
+    result = run_case(plan.case, only=("modal",)).results
+    modal = result["modal"]
+    assert result_value(result, "modal.first_flexible.frequency_hz") == modal.first_flexible().frequency_hz
+    assert result_value(result, "modal.modes[2].damping_ratio") == modal.modes[2].damping_ratio
+    assert result_value(result, "modal.rigid_body_modes") == 1.0
+    with pytest.raises(OutputPathError, match="no 'frequency'; keys there: .*frequency_hz"):
+        result_value(result, "modal.first_flexible.frequency")
+    with pytest.raises(OutputPathError, match=r"has 5 item\(s\)"):
+        result_value(result, "modal.modes[5].frequency_hz")
+    with pytest.raises(OutputPathError, match="not a number"):
+        result_value(result, "modal.first_flexible.shape")
+
+
+def single(plan, index: int) -> dict:
+    """A point run alone in this process: the substituted case through run_case."""
+    point = set_values(plan.case, plan.values(index))
+    results = run_case(point, only=plan.analyses).results
+    return {name: result_value(results, path) for name, path in plan.outputs.items()}
+
+
+def test_sweep_equals_single_runs_and_f1_follows_sqrt_k(tmp_path, threads_client):
+    plan = plan_sweep(axis_case(GRID))
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    table = pd.read_parquet(result.table_path)
+    assert list(table["point"]) == list(range(6)) and set(table["status"]) == {"ok"} and result.exit_code == 0
+    for index in range(6):
+        alone = single(plan, index)
+        row = table.iloc[index]
+        for name, value in alone.items():
+            assert row[name] == value, (index, name)  # bitwise
+    # the first mode against numpy on M, K written out here, at two points
+    for index in (0, 5):
+        k, m_load = plan.points[index]
+        springs = [(a, b, k if (a, b) == ("ground", "structure") else s) for a, b, s in SPRINGS]
+        expected = numpy_first_flexible_hz({**MASSES, "load": m_load}, springs)
+        np.testing.assert_allclose(table["f1"].iloc[index], expected, rtol=1e-9)
+        # lumped: structure and secondary (1e12 N/m between them) on k
+        np.testing.assert_allclose(table["f1"].iloc[index], math.sqrt(k / (3667 + 232)) / (2 * math.pi), rtol=2e-3)
+    f1 = table["f1"].to_numpy()
+    np.testing.assert_allclose(f1[4] / f1[0], 2.0, rtol=1e-3)  # k x 4 -> f1 x 2
+
+
+def test_a_raising_point_and_an_invalid_point_are_recorded(tmp_path, threads_client, monkeypatch):
+    from mechsim import pipeline
+
+    modal = pipeline.ANALYSES["modal"]
+
+    def flaky(case, system, spec, earlier):
+        if case.spec.model.bodies[4].mass == 20.0:  # a numerical failure: the pipeline's AnalysisError
+            raise ZeroDivisionError("a division in a point")
+        if case.spec.model.bodies[4].mass == 10.0 and case.spec.model.couplings[0].stiffness == 2e9:
+            raise LookupError("a bug in a point")  # anything else: the point crashed
+        return modal(case, system, spec, earlier)
+
+    monkeypatch.setitem(pipeline.ANALYSES, "modal", flaky)
+    plan = plan_sweep(axis_case(GRID.replace('{range: ["5 kg", "20 kg"], count: 2, spacing: log}',
+                                             '{values: [-1 kg, 10 kg, 20 kg]}')))
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    table = result.table
+    assert len(table) == 9 and list(table["point"]) == list(range(9))
+    status = dict(zip(table["point"], table["status"]))
+    assert [status[i] for i in range(9)] == ["bad input", "ok", "failed"] * 2 + ["bad input", "crashed", "failed"]
+    bad = table.iloc[0]["message"]
+    assert "model.bodies[load].mass = -1" in bad and "model.bodies[4].mass: must be greater than 0" in bad
+    assert table.iloc[2]["message"] == "modal: modal analysis failed: a division in a point"
+    assert table.iloc[7]["message"].startswith("LookupError: a bug in a point (test_sweep.py:")
+    assert math.isnan(table.iloc[2]["f1"]) and table.iloc[1]["f1"] > 0
+    assert result.exit_code == 3 and result.counts == {"ok": 2, "failed": 3, "bad input": 3, "crashed": 1}
+
+
+def test_resume_runs_exactly_the_missing_points(tmp_path, threads_client):
+    plan = plan_sweep(axis_case(GRID))
+    out = tmp_path / "out"
+    first = run_sweep(plan, out, client=threads_client, chunk_rows=1)
+    parts = sorted((out / "chunks").glob("part-*.parquet"))
+    assert len(parts) == 6
+    kept = pd.concat([pd.read_parquet(p) for p in parts[:2]])
+    for part in parts[2:]:  # as if interrupted after two chunks
+        part.unlink()
+    (out / "sweep.parquet").unlink()
+    again = run_sweep(plan, out, client=threads_client, resume=True)
+    assert len(kept) == 2 and again.run_points == tuple(sorted(set(range(6)) - set(kept["point"])))
+    table = pd.read_parquet(again.table_path)
+    assert list(table["point"]) == list(range(6))
+    merged = table.set_index("point")
+    for row in kept.itertuples(index=False):
+        assert merged.loc[row.point, "wall_time_s"] == row.wall_time_s  # the kept rows were not run again
+    pd.testing.assert_frame_equal(table.drop(columns="wall_time_s"), first.table.drop(columns="wall_time_s"))
+    # another sweep in that folder is not resumed
+    other = plan_sweep(axis_case(GRID.replace('"5e8 N/m", ', "")))
+    with pytest.raises(Exception, match="holds another sweep"):
+        run_sweep(other, out, client=threads_client, resume=True)
+
+
+# ------------------------------------------------------------------------------------ real processes
+FREQUENCY_GRID = """
+parameters:
+  model.couplings[k_structure].stiffness: {range: ["5e8 N/m", "2e9 N/m"], count: 5, spacing: log}
+  model.bodies[load].mass: {values: ["8 kg", "16 kg"]}
+analyses: [modal, frequency]
+outputs:
+  f1: modal.first_flexible.frequency_hz
+  pm_speed: frequency.speed.phase_margin_deg
+  gm_speed: frequency.speed.gain_margin_db
+"""
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    return env
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait(predicate, timeout: float, what: str):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _check_against_single_runs(plan, table):
+    assert list(table["point"]) == list(range(len(plan.points))) and set(table["status"]) == {"ok"}
+    for index in (0, len(plan.points) - 1):  # the ends of the grid: every value of both axes
+        for name, value in single(plan, index).items():
+            assert table.iloc[index][name] == value, (index, name)
+
+
+@pytest.mark.slow
+def test_cli_sigint_then_resume(tmp_path):
+    """`mechsim sweep` on a LocalCluster of two processes, interrupted with SIGINT after its first
+    chunk; --resume runs the points that are missing and keeps the others."""
+    case = axis_case(FREQUENCY_GRID, tmp_path)
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "mechsim", "sweep", str(case), "-o", str(out), "--workers", "2", "--no-report"]
+    child = subprocess.Popen(command, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait(lambda: any((out / "chunks").glob("part-*.parquet")) if (out / "chunks").is_dir() else False, 240, "a chunk")
+    child.send_signal(signal.SIGINT)
+    _, stderr = child.communicate(timeout=120)
+    assert child.returncode == 130, stderr
+    kept = pd.concat([pd.read_parquet(p) for p in sorted((out / "chunks").glob("part-*.parquet"))])
+    assert 0 < len(kept) < 10, stderr
+    resumed = subprocess.run(command + ["--resume", "--json"], env=_env(), capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr
+    document = json.loads(resumed.stdout)
+    assert document["points"] == 10 and document["failed"] == 0 and Path(document["table"]) == out / "sweep.parquet"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ran"] == 10 - len(kept)
+    table = pd.read_parquet(out / "sweep.parquet")
+    merged = table.set_index("point")
+    for row in kept.itertuples(index=False):
+        assert merged.loc[row.point, "wall_time_s"] == row.wall_time_s
+    _check_against_single_runs(plan_sweep(load_case(case)), table)
+
+
+@pytest.mark.slow
+def test_scheduler_and_workers_as_processes_one_killed(tmp_path):
+    """A `dask scheduler` and two `dask worker` processes on 127.0.0.1; one worker is killed
+    (SIGKILL) mid-sweep: its points are run again on the other, no point is lost, the numbers are
+    those of the points run alone."""
+    dask = Path(sys.executable).with_name("dask")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    started = []
+    try:
+        started.append(subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                         "--dashboard-address", ":0"], env=_env(),
+                                        stdout=subprocess.DEVNULL, stderr=open(logs / "scheduler.log", "w")))
+        for n in range(2):
+            started.append(subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--no-nanny",
+                                             "--name", f"w{n}"], env=_env(), stdout=subprocess.DEVNULL,
+                                            stderr=open(logs / f"worker{n}.log", "w")))
+        case = axis_case(FREQUENCY_GRID, tmp_path)
+        out = tmp_path / "out"
+        sweep = subprocess.Popen([sys.executable, "-m", "mechsim", "sweep", str(case), "-o", str(out), "--scheduler",
+                                  address, "--workers", "2", "--no-report", "--json"], env=_env(),
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        _wait(lambda: any((out / "chunks").glob("part-*.parquet")) if (out / "chunks").is_dir() else False, 240,
+              "the first chunk")
+        started[2].kill()  # one worker dies mid-sweep
+        stdout, stderr = sweep.communicate(timeout=600)
+        assert sweep.returncode == 0, stderr
+        document = json.loads(stdout)
+        assert document["points"] == 10 and document["failed"] == 0
+        table = pd.read_parquet(document["table"])
+        _check_against_single_runs(plan_sweep(load_case(case)), table)
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["workers"] == 2
+    finally:
+        for process in reversed(started):
+            if process.poll() is None:
+                process.terminate()
+                try:
+                    process.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    process.kill()
