@@ -555,6 +555,8 @@ def _quiet_dask() -> None:
 
     for name in ["distributed", *[n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]]:
         logging.getLogger(name).setLevel(logging.WARNING)
+    # "worker process still alive after 4 s, killing" when a LocalCluster closes: its own cleanup
+    logging.getLogger("distributed.nanny").setLevel(logging.ERROR)
 
 
 def dashboard_link(client) -> str | None:

@@ -207,6 +207,15 @@ def test_a_raising_point_and_an_invalid_point_are_recorded(tmp_path, threads_cli
     assert table.iloc[7]["message"].startswith("LookupError: a bug in a point (test_sweep.py:")
     assert math.isnan(table.iloc[2]["f1"]) and table.iloc[1]["f1"] > 0
     assert result.exit_code == 3 and result.counts == {"ok": 2, "failed": 3, "bad input": 3, "crashed": 1}
+    # the report: a heat map per output, the seven points that did not succeed with their messages
+    from mechsim.report.render import write_sweep_report
+
+    write_sweep_report(result, tmp_path / "report.html")
+    html = (tmp_path / "report.html").read_text(encoding="utf-8")
+    section = html[html.index('<section id="sweep">'):]
+    assert section.count("<svg") == 3 and "over the grid" in section
+    failed = section[section.index("Points that did not succeed"):]
+    assert failed.count("<tr>") == 1 + 7 and "a bug in a point" in failed and "must be greater than 0, got -1" in failed
 
 
 def test_resume_runs_exactly_the_missing_points(tmp_path, threads_client):
@@ -231,6 +240,30 @@ def test_resume_runs_exactly_the_missing_points(tmp_path, threads_client):
     other = plan_sweep(axis_case(GRID.replace('"5e8 N/m", ', "")))
     with pytest.raises(Exception, match="holds another sweep"):
         run_sweep(other, out, client=threads_client, resume=True)
+
+
+def test_monte_carlo_sweep_report_quantiles(tmp_path, threads_client):
+    plan = plan_sweep(axis_case("""
+monte_carlo:
+  samples: 12
+  seed: 3
+  distributions:
+    model.couplings[k_structure].stiffness: {uniform: [0.8, 1.2], relative: true}
+analyses: [modal]
+outputs: {f1: modal.first_flexible.frequency_hz}
+"""))
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    assert result.exit_code == 0 and len(result.table) == 12
+    k = result.table["model.couplings[k_structure].stiffness"].to_numpy()
+    np.testing.assert_allclose(result.table["f1"], np.sqrt(k / 3899.0) / (2 * math.pi), rtol=2e-3)
+    statistics = result.to_dict()["statistics"]["f1"]
+    assert statistics["count"] == 12
+    assert statistics["quantiles"]["50%"] == float(np.quantile(result.table["f1"], 0.5))
+    from mechsim.report.render import write_sweep_report
+
+    write_sweep_report(result, tmp_path / "report.html")
+    html = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "distribution over the points" in html and f"50 %: {statistics['quantiles']['50%']:.5g}" in html
 
 
 # ------------------------------------------------------------------------------------ real processes
@@ -311,15 +344,20 @@ def test_scheduler_and_workers_as_processes_one_killed(tmp_path):
     address = f"tcp://127.0.0.1:{port}"
     logs = tmp_path / "logs"
     logs.mkdir()
-    started = []
+    started, files = [], []
+
+    def log(name: str):
+        files.append(open(logs / name, "w"))
+        return files[-1]
+
     try:
         started.append(subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                          "--dashboard-address", ":0"], env=_env(),
-                                        stdout=subprocess.DEVNULL, stderr=open(logs / "scheduler.log", "w")))
+                                        stdout=subprocess.DEVNULL, stderr=log("scheduler.log")))
         for n in range(2):
             started.append(subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--no-nanny",
                                              "--name", f"w{n}"], env=_env(), stdout=subprocess.DEVNULL,
-                                            stderr=open(logs / f"worker{n}.log", "w")))
+                                            stderr=log(f"worker{n}.log")))
         case = axis_case(FREQUENCY_GRID, tmp_path)
         out = tmp_path / "out"
         sweep = subprocess.Popen([sys.executable, "-m", "mechsim", "sweep", str(case), "-o", str(out), "--scheduler",
@@ -327,7 +365,10 @@ def test_scheduler_and_workers_as_processes_one_killed(tmp_path):
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         _wait(lambda: any((out / "chunks").glob("part-*.parquet")) if (out / "chunks").is_dir() else False, 240,
               "the first chunk")
-        started[2].kill()  # one worker dies mid-sweep
+        done = sum(len(pd.read_parquet(p)) for p in (out / "chunks").glob("part-*.parquet"))
+        assert sweep.poll() is None and done < 10  # mid-sweep
+        started[2].kill()  # one worker dies
+        assert started[2].wait(timeout=30) == -signal.SIGKILL
         stdout, stderr = sweep.communicate(timeout=600)
         assert sweep.returncode == 0, stderr
         document = json.loads(stdout)
@@ -344,3 +385,6 @@ def test_scheduler_and_workers_as_processes_one_killed(tmp_path):
                     process.wait(timeout=20)
                 except subprocess.TimeoutExpired:
                     process.kill()
+                    process.wait()
+        for handle in files:
+            handle.close()

@@ -33,6 +33,8 @@ def run(case: str, output_dir: Path | None, pdf: bool) -> None:
 
     loaded = api.load_case(case)
     target = output_dir or Path("output") / loaded.name
+    if loaded.analyses.sweep is not None:
+        progress(f"{loaded.name}: analyses.sweep is left out here; run it with mechsim sweep {case}")
     result = api.run_case(loaded, progress=lambda name: progress(f"{loaded.name}: {name} analysis"), keep_going=True)
     progress(f"{loaded.name}: writing report")
     document = api.write_outputs(result, target, pdf=pdf)

@@ -339,7 +339,33 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
         failed=case_result.failed,
+        **sweep_context(case_result.results.get("sweep"), figures),
     )
+
+
+#: rows of the failed-points table shown in the report (the sweep table has them all)
+SWEEP_FAILED_ROWS = 50
+
+
+def sweep_context(sweep, figures: dict) -> dict:
+    """The template variables of the sweep section (none of it when there is no sweep)."""
+    if sweep is None:
+        return {"sweep": None}
+    table = sweep.table
+    parameters = [{"path": p, "unit": u, "distinct": int(table[p].nunique()), "least": float(table[p].min()),
+                   "greatest": float(table[p].max())} for p, u in zip(sweep.plan.parameters, sweep.plan.units)]
+    return {"sweep": sweep, "sweep_parameters": parameters, "sweep_table": sweep.table_path.name,
+            "sweep_has_figures": any(name.startswith("sweep_") for name in figures),
+            "sweep_failed_rows": SWEEP_FAILED_ROWS}
+
+
+def write_sweep_report(sweep, path) -> None:
+    """The report of a sweep (report.html): the base case and the sweep section, written atomically."""
+    from ..io.results import write_text_atomic
+    from ..pipeline import CaseResult
+
+    result = CaseResult(case=sweep.plan.case, system=None, results={"sweep": sweep})
+    write_text_atomic(path, render_html(result, build_figures(result)))
 
 
 def build_figures(case_result) -> dict[str, list[str]]:
@@ -402,6 +428,12 @@ def build_figures(case_result) -> dict[str, list[str]]:
 
         for name, figure in identification_figures(identification).items():
             add(name, figure)
+    sweep = results.get("sweep")
+    if sweep is not None:
+        from .sweep_figures import sweep_figures
+
+        for name, figure in sweep_figures(sweep).items():
+            add(f"sweep_{name}", figure)
     reductions = results.get("reduce")
     if reductions is not None:
         # one figure of each kind for all reductions of the model: they share the full model, and
