@@ -357,6 +357,14 @@ def run_point(case: Case, parameters: tuple[str, ...], analyses: tuple[str, ...]
     return row
 
 
+def run_pickled(case: bytes, *args) -> dict:
+    """:func:`run_point` with the case as pickled bytes: Dask passes bytes through untouched, where
+    it serialises a Case object at 4x the cost of the no-op task itself (benchmarks/sweep.py)."""
+    import pickle
+
+    return run_point(pickle.loads(case), *args)
+
+
 def _worse(a: str, b: str) -> str:
     return a if SEVERITY[a] >= SEVERITY[b] else b
 
@@ -595,8 +603,9 @@ def run_sweep(plan: SweepPlan, output_dir: Path, *, scheduler: str | None = None
     retries : int
         Times a point is submitted again when its worker is lost.
     chunk_rows, chunk_seconds
-        A chunk is written every ``chunk_rows`` rows (default: 1/20 of the points, 1 to 50) or
-        when ``chunk_seconds`` passed since the last one, and whenever the sweep stops.
+        A chunk is written every ``chunk_rows`` rows (default 200) or when ``chunk_seconds`` passed
+        since the last one, and whenever the sweep stops (also on an interruption): a sweep killed
+        outright (SIGKILL) loses at most the points of the last ``chunk_seconds``.
     client : distributed.Client, optional
         Use this client instead of connecting (its workers must import mechsim).
     """
@@ -628,7 +637,7 @@ def run_sweep(plan: SweepPlan, output_dir: Path, *, scheduler: str | None = None
     finished = set(int(p) for p in done["point"])
     todo = [i for i in range(len(plan.points)) if i not in finished]
     total = len(plan.points)
-    chunk_rows = chunk_rows or max(1, min(50, total // 20))
+    chunk_rows = chunk_rows or 200
     start = time.perf_counter()
     resubmitted = 0
     counts = {s: int((done["status"] == s).sum()) for s in SEVERITY}
@@ -677,28 +686,34 @@ def _execute(client, plan: SweepPlan, todo: list[int], table: ChunkedTable, coun
              chunk_seconds: float, retries: int, say, already: int) -> tuple[list[dict], int]:
     from dask.distributed import as_completed
 
+    import pickle
+
     session = uuid.uuid4().hex[:8]
     attempts: dict[int, int] = {}
+    case = pickle.dumps(plan.case, protocol=pickle.HIGHEST_PROTOCOL)
 
     def submit(index: int):
         attempts[index] = attempts.get(index, 0) + 1
-        return client.submit(run_point, plan.case, plan.parameters, plan.analyses, plan.outputs, index, plan.points[index],
+        return client.submit(run_pickled, case, plan.parameters, plan.analyses, plan.outputs, index, plan.points[index],
                              key=f"mechsim-sweep-{session}-{index}-{attempts[index]}", retries=0)
 
     futures = {}
     for index in todo:
         futures[submit(index)] = index
-    queue = as_completed(list(futures))
+    # results come with the futures (fetched by the client's event loop, not one round trip each)
+    queue = as_completed(list(futures), with_results=True, raise_errors=False)
     rows: list[dict] = []
     resubmitted = 0
     last_flush = last_say = time.perf_counter()
     total = len(plan.points)
     try:
-        for future in queue:
+        for future, outcome in queue:
             index = futures.pop(future)
             try:
-                row = future.result()
-            except Exception as error:  # run_point raises nothing: the task itself was lost
+                if future.status != "finished":  # run_point raises nothing: the task itself was lost
+                    raise outcome[1] if isinstance(outcome, tuple) else outcome
+                row = outcome
+            except Exception as error:
                 if _lost(error) and attempts[index] <= retries:
                     resubmitted += 1
                     again = submit(index)
