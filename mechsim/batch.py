@@ -190,16 +190,72 @@ def run_one(file: Path, name: str, output_dir: Path, *, timeout: float | None, p
 
 
 def run_batch(files: list[Path], output_dir: Path, *, jobs: int = 1, timeout: float | None = None, pdf: bool = False,
-              progress: Callable[[str], None] | None = None) -> BatchResult:
-    """Run every case (``jobs`` at a time); outcomes in the order of ``files``."""
+              progress: Callable[[str], None] | None = None, scheduler: str | None = None,
+              retries: int = 3) -> BatchResult:
+    """Run every case (``jobs`` at a time); outcomes in the order of ``files``.
+
+    With ``scheduler`` (``local``: a Dask LocalCluster of ``jobs`` workers; ``tcp://HOST:PORT``: a
+    running Dask scheduler) each case's ``mechsim run`` child is started by a Dask worker instead
+    of a thread here: the case files and the output folder must then be on a file system every
+    worker sees at the same paths. A case whose worker is lost is submitted again (``retries``
+    times), then reported as crashed."""
     names = output_names(files)
     start = time.perf_counter()
+
+    def report(done: int, outcome: CaseOutcome) -> None:
+        if progress:
+            extra = f": {outcome.message.splitlines()[0]}" if outcome.message else ""
+            progress(f"[{done}/{len(files)}] {outcome.name}: {outcome.status} ({outcome.wall_time_s:.1f} s){extra}")
+
+    if scheduler is not None:
+        outcomes = _run_on_dask(files, names, output_dir, jobs, timeout, pdf, scheduler, retries, report, progress)
+        return BatchResult(outcomes, output_dir, time.perf_counter() - start, jobs, timeout)
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
         futures = {pool.submit(run_one, file, name, output_dir, timeout=timeout, pdf=pdf): name for file, name in zip(files, names)}
         for done, future in enumerate(as_completed(futures), start=1):  # progress in finishing order
-            outcome = future.result()
-            if progress:
-                extra = f": {outcome.message.splitlines()[0]}" if outcome.message else ""
-                progress(f"[{done}/{len(files)}] {outcome.name}: {outcome.status} ({outcome.wall_time_s:.1f} s){extra}")
+            report(done, future.result())
         outcomes = tuple(future.result() for future in futures)  # in the order of files
     return BatchResult(outcomes, output_dir, time.perf_counter() - start, jobs, timeout)
+
+
+def _run_on_dask(files, names, output_dir, jobs, timeout, pdf, scheduler, retries, report, progress) -> tuple[CaseOutcome, ...]:
+    from dask.distributed import as_completed as completed
+
+    from .sweep import _lost, connect, dashboard_link
+
+    client, cluster = connect(scheduler, jobs if scheduler == "local" else None)
+    try:
+        if progress:
+            link = dashboard_link(client)
+            workers = len(client.scheduler_info().get("workers", {}))
+            progress(f"batch: on {workers} Dask worker(s) ({scheduler}){f', dashboard {link}' if link else ''}")
+        attempts = [0] * len(files)
+        outcomes: list[CaseOutcome | None] = [None] * len(files)
+
+        def submit(i: int):
+            attempts[i] += 1
+            return client.submit(run_one, files[i].resolve(), names[i], output_dir.resolve(), timeout=timeout, pdf=pdf,
+                                 pure=False, retries=0)
+
+        futures = {submit(i): i for i in range(len(files))}
+        queue = completed(list(futures), with_results=True, raise_errors=False)
+        done = 0
+        for future, result in queue:
+            i = futures.pop(future)
+            if future.status != "finished":
+                error = result[1] if isinstance(result, tuple) else result
+                if _lost(error) and attempts[i] <= retries:
+                    again = submit(i)
+                    futures[again] = i
+                    queue.add(again)
+                    continue
+                result = CaseOutcome(files[i], names[i], "crashed", None, 0.0, output_dir / names[i], None,
+                                     f"{type(error).__name__}: {error} (after {attempts[i]} attempt(s) on Dask)")
+            outcomes[i] = result
+            done += 1
+            report(done, result)
+        return tuple(outcomes)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -266,6 +266,14 @@ outputs: {f1: modal.first_flexible.frequency_hz}
     assert "distribution over the points" in html and f"50 %: {statistics['quantiles']['50%']:.5g}" in html
 
 
+def test_a_scheduler_that_is_not_an_address_is_bad_input():
+    from mechsim.sweep import SweepError, connect
+
+    with pytest.raises(SweepError, match="give local or an address such as tcp://HOST:8786") as raised:
+        connect("10.0.0.5:8786", None)
+    assert raised.value.exit_code == 2
+
+
 # ------------------------------------------------------------------------------------ real processes
 FREQUENCY_GRID = """
 parameters:
@@ -388,3 +396,21 @@ def test_scheduler_and_workers_as_processes_one_killed(tmp_path):
                     process.wait()
         for handle in files:
             handle.close()
+
+
+@pytest.mark.slow
+def test_batch_on_a_dask_local_cluster(tmp_path):
+    """`mechsim batch --scheduler local`: the cases' `mechsim run` children started by Dask workers,
+    outcomes in the order of the files, the exit code of the most severe."""
+    good = tmp_path / "modes.yaml"
+    good.write_text((CASES / "sicomat_5m4s.yaml").read_text(encoding="utf-8").split("\n  reduce:")[0] + "\n")
+    bad = tmp_path / "broken.yaml"
+    bad.write_text("model: {type: lumped, bodies: [{name: a, mass: -1}]}\n")
+    out = tmp_path / "out"
+    result = subprocess.run([sys.executable, "-m", "mechsim", "batch", str(good), str(bad), "-o", str(out), "--jobs", "2",
+                             "--no-pdf", "--scheduler", "local"], env=_env(), capture_output=True, text=True, timeout=600)
+    assert result.returncode == 2, result.stderr
+    assert "on 2 Dask worker(s) (local)" in result.stderr and "[2/2]" in result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert [(Path(c["file"]).name, c["status"]) for c in summary["cases"]] == [("modes.yaml", "passed"), ("broken.yaml", "bad input")]
+    assert (out / "modes" / "report.html").is_file() and 'href="modes/report.html"' in (out / "index.html").read_text()

@@ -15,6 +15,7 @@ Examples:
   mechsim batch cases/
   mechsim batch cases/ -o output/ --junit output/junit.xml --jobs 2 --timeout 600
   mechsim batch cases/emps.yaml cases/emps_pulses.yaml --no-pdf
+  mechsim batch cases/ --scheduler tcp://10.0.0.5:8786      # the cases on a Dask cluster (shared file system)
 Writes OUTPUT/<case>/ (report and results of each case), OUTPUT/index.html (all cases, status,
 key metrics, links) and OUTPUT/summary.json. Exit code: 0 everything passed, 1 an acceptance
 check failed, 2 bad input, 3 a case crashed or timed out (the most severe wins).
@@ -28,7 +29,11 @@ check failed, 2 bad input, 3 a case crashed or timed out (the most severe wins).
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Seconds before a case is stopped and reported as crashed (default: no limit).")
 @click.option("--pdf/--no-pdf", default=True, show_default=True, help="Write each case's report.pdf too.")
-def batch(paths: tuple[Path, ...], output_dir: Path, junit_file: Path | None, jobs: int, timeout: float | None, pdf: bool) -> None:
+@click.option("--scheduler", default=None,
+              help="Run the cases on Dask workers: local (a LocalCluster of --jobs workers) or tcp://HOST:PORT; the case "
+                   "files and the output folder must be on a file system every worker sees at the same paths.")
+def batch(paths: tuple[Path, ...], output_dir: Path, junit_file: Path | None, jobs: int, timeout: float | None, pdf: bool,
+          scheduler: str | None) -> None:
     """Run every case in PATHS (files or folders; default: cases/)."""
     from ..batch import collect_cases, run_batch
     from ..errors import CaseError, Problem
@@ -41,8 +46,9 @@ def batch(paths: tuple[Path, ...], output_dir: Path, junit_file: Path | None, jo
         raise CaseError([Problem(str(p), 0, "", "no case files (*.yaml) here") for p in (paths or (Path("cases"),))])
     for target in [output_dir / "summary.json"] + ([junit_file] if junit_file is not None else []):
         probe_output(target)  # before hours of cases, not after
-    progress(f"batch: {len(files)} case(s), {jobs} at a time -> {output_dir}/")
-    result = run_batch(files, output_dir, jobs=jobs, timeout=timeout, pdf=pdf, progress=progress)
+    where = f"on Dask ({scheduler})" if scheduler else f"{jobs} at a time"
+    progress(f"batch: {len(files)} case(s), {where} -> {output_dir}/")
+    result = run_batch(files, output_dir, jobs=jobs, timeout=timeout, pdf=pdf, progress=progress, scheduler=scheduler)
     write_text_atomic(output_dir / "summary.json", dumps(result.to_dict()))
     junit_name = None
     if junit_file is not None:
