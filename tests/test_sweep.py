@@ -277,7 +277,7 @@ def test_a_scheduler_that_is_not_an_address_is_bad_input():
 # ------------------------------------------------------------------------------------ real processes
 FREQUENCY_GRID = """
 parameters:
-  model.couplings[k_structure].stiffness: {range: ["5e8 N/m", "2e9 N/m"], count: 5, spacing: log}
+  model.couplings[k_structure].stiffness: {range: ["5e8 N/m", "2e9 N/m"], count: 8, spacing: log}
   model.bodies[load].mass: {values: ["8 kg", "16 kg"]}
 analyses: [modal, frequency]
 outputs:
@@ -308,6 +308,30 @@ def _wait(predicate, timeout: float, what: str):
     raise AssertionError(f"timed out waiting for {what}")
 
 
+class Lines:
+    """The stderr lines of a child, read as they come (a thread), to act on its progress."""
+
+    def __init__(self, stream):
+        import threading
+
+        self.lines: list[str] = []
+        self.stream = stream
+        self.thread = threading.Thread(target=lambda: self.lines.extend(iter(stream.readline, "")), daemon=True)
+        self.thread.start()
+
+    def done(self) -> int:
+        """Points the child reported finished so far."""
+        import re
+
+        counts = [int(m.group(1)) for line in list(self.lines) for m in [re.search(r"sweep: \[(\d+)/\d+\]", line)] if m]
+        return max(counts, default=0)
+
+    def text(self) -> str:
+        self.thread.join(timeout=60)
+        self.stream.close()
+        return "".join(self.lines)
+
+
 def _check_against_single_runs(plan, table):
     assert list(table["point"]) == list(range(len(plan.points))) and set(table["status"]) == {"ok"}
     for index in (0, len(plan.points) - 1):  # the ends of the grid: every value of both axes
@@ -322,19 +346,21 @@ def test_cli_sigint_then_resume(tmp_path):
     case = axis_case(FREQUENCY_GRID, tmp_path)
     out = tmp_path / "out"
     command = [sys.executable, "-m", "mechsim", "sweep", str(case), "-o", str(out), "--workers", "2", "--no-report"]
-    child = subprocess.Popen(command, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait(lambda: any((out / "chunks").glob("part-*.parquet")) if (out / "chunks").is_dir() else False, 240, "a chunk")
+    child = subprocess.Popen(command, env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    progress = Lines(child.stderr)
+    _wait(lambda: progress.done() > 0, 240, "the first point")
     child.send_signal(signal.SIGINT)
-    _, stderr = child.communicate(timeout=120)
+    child.wait(timeout=120)
+    stderr = progress.text()
     assert child.returncode == 130, stderr
     kept = pd.concat([pd.read_parquet(p) for p in sorted((out / "chunks").glob("part-*.parquet"))])
-    assert 0 < len(kept) < 10, stderr
+    assert 0 < len(kept) < 16, stderr  # every point finished before the interruption was written
     resumed = subprocess.run(command + ["--resume", "--json"], env=_env(), capture_output=True, text=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr
     document = json.loads(resumed.stdout)
-    assert document["points"] == 10 and document["failed"] == 0 and Path(document["table"]) == out / "sweep.parquet"
+    assert document["points"] == 16 and document["failed"] == 0 and Path(document["table"]) == out / "sweep.parquet"
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["ran"] == 10 - len(kept)
+    assert summary["ran"] == 16 - len(kept)
     table = pd.read_parquet(out / "sweep.parquet")
     merged = table.set_index("point")
     for row in kept.itertuples(index=False):
@@ -371,16 +397,18 @@ def test_scheduler_and_workers_as_processes_one_killed(tmp_path):
         sweep = subprocess.Popen([sys.executable, "-m", "mechsim", "sweep", str(case), "-o", str(out), "--scheduler",
                                   address, "--workers", "2", "--no-report", "--json"], env=_env(),
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        _wait(lambda: any((out / "chunks").glob("part-*.parquet")) if (out / "chunks").is_dir() else False, 240,
-              "the first chunk")
-        done = sum(len(pd.read_parquet(p)) for p in (out / "chunks").glob("part-*.parquet"))
-        assert sweep.poll() is None and done < 10  # mid-sweep
+        progress = Lines(sweep.stderr)
+        _wait(lambda: progress.done() > 0, 240, "the first point")
+        assert sweep.poll() is None and progress.done() < 16  # mid-sweep
         started[2].kill()  # one worker dies
         assert started[2].wait(timeout=30) == -signal.SIGKILL
-        stdout, stderr = sweep.communicate(timeout=600)
+        stdout = sweep.stdout.read()
+        sweep.stdout.close()
+        sweep.wait(timeout=600)
+        stderr = progress.text()
         assert sweep.returncode == 0, stderr
         document = json.loads(stdout)
-        assert document["points"] == 10 and document["failed"] == 0
+        assert document["points"] == 16 and document["failed"] == 0
         table = pd.read_parquet(document["table"])
         _check_against_single_runs(plan_sweep(load_case(case)), table)
         summary = json.loads((out / "summary.json").read_text())
