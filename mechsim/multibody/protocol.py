@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import AnalysisError, ModelError
-from ..models.system import SignalInfo
+from ..models.system import ModeFree, SignalInfo
 from .elements import JointForce
 from .results import MultibodyResult, Signal, build_result
 from .system import MultibodySystem
@@ -48,7 +48,7 @@ UNSTABLE = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
-class MultibodyDAE:
+class MultibodyDAE(ModeFree):
     """The System of a multibody model.
 
     Parameters
@@ -71,7 +71,6 @@ class MultibodyDAE:
     independent: tuple[str, ...] | None = None
     linear_system: MultibodySystem | None = None
 
-    elements = ()
     rigid_body_modes = None  # counted by modal analysis from the spectrum (leg spins, free bodies)
 
     # ------------------------------------------------------------------ the assembled model
@@ -137,15 +136,6 @@ class MultibodyDAE:
         result = self._result_at(np.array([float(t)]), q[None], v[None], a[None], lam[None], self._inputs(u))
         return np.array([result[s.name][0] for s in self.outputs])
 
-    def initial_modes(self, x, u):
-        return np.zeros(0, dtype=np.int64)
-
-    def guard_excess(self, x, u, modes):
-        return np.zeros(0)
-
-    def settle(self, x, u, modes, crossed, keep_held=()):
-        return np.asarray(modes, dtype=np.int64), np.asarray(x, dtype=float)
-
     def _inputs(self, u):
         count = len(self.model.input_names)
         if u is None or count == 0:
@@ -158,6 +148,11 @@ class MultibodyDAE:
         """The :class:`~mechsim.multibody.linearize.Linearisation` of :meth:`linearize`."""
         from .linearize import linearize
 
+        if self.platform is not None and self.platform.leg_stiffness is None and self.linear_system is None:
+            raise AnalysisError(
+                f"{self.name}: rigid legs following prescribed strokes leave the platform no degree of freedom (the "
+                "degrees of freedom left are the legs' spins about their own axes, without stiffness); give "
+                "legs.stiffness for modal analysis and reduction")
         system = self.linear_system or self.system
         model = self.model if system is self.system else system.assemble()
         lin = linearize(model, equilibrium=self.linearize_about == "equilibrium", independent=self.independent)

@@ -160,7 +160,7 @@ _TARGETS = {
 }
 
 
-def target_text(targets: dict) -> str:
+def target_text(targets) -> str:
     """The tuning targets as one sentence, each in its quantity's format and unit."""
     from . import formats as f
 
@@ -178,7 +178,7 @@ def target_text(targets: dict) -> str:
         return f.num(value)
 
     parts = []
-    for key, value in targets.items():
+    for key, value in targets.to_dict().items():
         label, kind = _TARGETS.get(key, (key.replace("_", " "), "num"))
         parts.append(f"{label} {one(value, kind)}")
     return "; ".join(parts)
@@ -271,10 +271,10 @@ def summary_items(case_result) -> list[dict]:
             gains.append(f"kv = {f.num(g.kv)} {units['kv']}")
         rows = [("tuned gains", ", ".join(gains))]
         for loop, values in (("speed", tuning.optimised.speed), ("position", tuning.optimised.position)):
-            if values:
-                rows.append((f"tuned {loop} loop", f"phase margin {f.deg(values.get('phase_margin_deg'))} deg at "
-                             f"{f.hz(f.rad_s_to_hz(values.get('crossover_rad_s')))} Hz; gain margin {f.db(values.get('gain_margin_db'))} dB; "
-                             f"step overshoot {f.overshoot(values.get('overshoot_percent'))} %"))
+            if values is not None:
+                rows.append((f"tuned {loop} loop", f"phase margin {f.deg(values.phase_margin_deg)} deg at "
+                             f"{f.hz(f.rad_s_to_hz(values.crossover_rad_s))} Hz; gain margin {f.db(values.gain_margin_db)} dB; "
+                             f"step overshoot {f.overshoot(values.overshoot_percent)} %"))
         item("tuning", f"Controller tuning ({tuning.method} approach)", rows, f"{tuning.iterations} evaluations of the full-model loops.")
     simulation = results.get("simulate")
     if simulation is not None:
@@ -291,6 +291,19 @@ def summary_items(case_result) -> list[dict]:
         item("torque-speed", "Torque-speed characteristic",
              [("supply voltages", ", ".join(f"{f.num(v)} V" for v in curves.voltages)),
               ("motor models", ", ".join(m.replace("_", " ") for m in curves.speed_by_model))])
+    contact = results.get("contact_geometry")
+    if contact is not None:
+        rows = []
+        for name, r in contact.entries.items():
+            text = (f"tan γe {f.num(r.tan_gamma_e_3mm, 4)} at 3 mm amplitude, Klingel wavelength "
+                    f"{f.num(r.wavelength_3mm, 4)} m")
+            if r.reference is not None and r.reference.inside is not None:
+                outside = r.reference.outside_amplitudes
+                text += (f"; inside the reference band at all {int(r.reference.evaluated.sum())} amplitudes compared"
+                         if not outside.size else f"; OUTSIDE the reference band at {outside.size} of "
+                         f"{int(r.reference.evaluated.sum())} amplitudes")
+            rows.append((name, text))
+        item("contact-geometry", "Wheel/rail contact geometry", rows)
     comparison = results.get("compare")
     if comparison is not None:
         rows = [(f"{s.name} [{s.unit}]", f"relative error {f.percent(s.metrics['relative_error'], 4)} %, RMSE {f.num(s.metrics['rmse'], 4)}, "
@@ -338,6 +351,7 @@ def render_html(case_result, figures: dict[str, str]) -> str:
         figures=figures,
         wall_times=case_result.wall_times,
         kinematics=case_result.results.get("kinematics"),
+        contact_geometry=case_result.results.get("contact_geometry"),
         failed=case_result.failed,
         **sweep_context(case_result.results.get("sweep"), figures),
     )
@@ -395,6 +409,9 @@ def build_figures(case_result) -> dict[str, list[str]]:
                 add(f"multibody_{run_name}_{key}", figure)
         if not any(multibody.values()):
             add("time_histories", *fig.time_histories(runs, fig.simulation_panels(runs[0])))
+    kinematics = results.get("kinematics")
+    if kinematics is not None and getattr(kinematics, "base_points", None) is not None:
+        add("kinematics_poses", fig.kinematics_poses(kinematics))
     curves = results.get("torque_speed")
     if curves is not None:
         add("torque_speed", fig.torque_speed_curves(curves))
@@ -434,6 +451,13 @@ def build_figures(case_result) -> dict[str, list[str]]:
 
         for name, figure in sweep_figures(sweep).items():
             add(f"sweep_{name}", figure)
+    contact = results.get("contact_geometry")
+    if contact is not None:
+        from .rail_contact_figures import contact_geometry_figures
+
+        for entry, result in contact.entries.items():
+            for name, figure in contact_geometry_figures(result).items():
+                add(f"contact_{entry}_{name}", figure)
     reductions = results.get("reduce")
     if reductions is not None:
         # one figure of each kind for all reductions of the model: they share the full model, and
