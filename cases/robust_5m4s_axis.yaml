@@ -8,7 +8,8 @@ description: |
   five masses and four coupling stiffnesses is drawn uniformly within +-10 % of its value
   (independently; seed 1), the damping coefficients are kept. Each point runs the modal and
   frequency analyses: the first flexible mode, the speed and position loops' margins and the
-  position loop's closed-loop step overshoot (linear model, python-control step_info semantics).
+  speed loop's closed-loop step overshoot (linear model, python-control step_info semantics; the
+  position loop's step has no overshoot to speak of, 1e-10 %, so it is not collected).
   `mechsim run` runs only the modal analysis of the nominal axis.
   Run: mechsim sweep cases/robust_5m4s_axis.yaml --workers 2
 model:
@@ -69,5 +70,4 @@ analyses:
       gm_speed: frequency.speed.gain_margin_db
       pm_position: frequency.position.phase_margin_deg
       gm_position: frequency.position.gain_margin_db
-      overshoot_position: frequency.position.step.overshoot_percent
       overshoot_speed: frequency.speed.step.overshoot_percent
