@@ -37,6 +37,8 @@ _PUBLIC = {
     "kinematics": "mechsim.api",
     "rail_contact": "mechsim.api",
     "write_outputs": "mechsim.api",
+    "plan_sweep": "mechsim.api",
+    "run_sweep": "mechsim.api",
     "CaseResult": "mechsim.pipeline",
     "MechsimError": "mechsim.errors",
     "CaseError": "mechsim.errors",
