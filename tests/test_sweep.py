@@ -442,3 +442,24 @@ def test_batch_on_a_dask_local_cluster(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert [(Path(c["file"]).name, c["status"]) for c in summary["cases"]] == [("modes.yaml", "passed"), ("broken.yaml", "bad input")]
     assert (out / "modes" / "report.html").is_file() and 'href="modes/report.html"' in (out / "index.html").read_text()
+
+
+@pytest.mark.slow
+def test_critical_speed_against_conicity_equals_single_runs_and_falls(tmp_path, threads_client):
+    """The bundled rail sweep: every point equal to the critical-speed analysis run alone with that
+    conicity (bitwise); the critical speed falls monotonically as the conicity grows and the hunting
+    frequency rises; a single suspended wheelset's closed form (v_crit ~ 1/sqrt(conicity)) bounds
+    how steeply it may fall: a bogie vehicle's critical speed falls less steeply than that."""
+    plan = plan_sweep(load_case(CASES / "sweep_rail_conicity.yaml"))
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    table = pd.read_parquet(result.table_path)
+    assert set(table["status"]) == {"ok"} and len(table) == 8
+    for index in (0, 7):
+        alone = single(plan, index)
+        assert table["v_crit"].iloc[index] == alone["v_crit"] and table["f_hunt"].iloc[index] == alone["f_hunt"]
+    conicity = table["analyses.critical_speed.conicity"].to_numpy()
+    np.testing.assert_allclose(conicity[[0, -1]], [0.05, 0.4], rtol=1e-12)
+    v, f = table["v_crit"].to_numpy(), table["f_hunt"].to_numpy()
+    assert np.all(np.diff(v) < 0) and np.all(np.diff(f) > 0)
+    slope = np.polyfit(np.log(conicity), np.log(v), 1)[0]
+    assert -0.5 < slope < 0

@@ -1169,7 +1169,7 @@ class SweepSpec:
     monte_carlo: MonteCarloSpec | None = spec("Random points instead of a grid.", default=None)
     sensitivity: SensitivitySpec | None = spec("Sensitivity indices instead of a grid (not supported yet).", default=None)
     analyses: tuple[Literal["kinematics", "modal", "reduce", "frequency", "tune", "simulate", "torque_speed",
-                            "contact_geometry"], ...] = spec(
+                            "contact_geometry", "critical_speed"], ...] = spec(
         "Analyses run at every point, with the case's settings of each (or their defaults); compare and identify "
         "are not among them (one measured experiment).")
     outputs: dict[str, str] = spec("Column name -> result path of a number: modal.first_flexible.frequency_hz, "
