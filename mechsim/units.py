@@ -6,7 +6,8 @@ only after an alias table has rewritten engineering spellings pint gets wrong: p
 ``"Nm"`` as a nonsense inverse mass-length and does not know ``"Ncm"``, ``"gcm2"`` or ``"rev"``.
 
 Angles are dimensionless in SI (and in pint): ``"90 deg"`` is 1.5708 and ``"3000 rpm"`` is
-314.16 rad/s. pint is imported on first use only, so a case written in SI numbers never pays for it.
+314.16 rad/s. pint is imported on first use only, so a case written in SI units, degrees and rpm
+never pays for it.
 
 Examples
 --------
@@ -179,6 +180,14 @@ _COHERENT: dict[str, Dimension] = {
     "Hz": (0, 0, -1, 0, 0), "rad": (0, 0, 0, 0, 0),
 }
 _PREFIXES = {"n": -9, "u": -6, "m": -3, "c": -2, "d": -1, "k": 3, "M": 6, "G": 9}
+# The angle and time units the bundled cases write ("45 deg", "1800 rpm"), with pint's definitions
+# (default_en.txt: degree = pi/180 rad, revolution = 2 pi rad, rpm = revolution/minute, minute =
+# 60 s, hour = 60 minute); never prefixed. Without them "45 deg" alone imported pint (0.1-0.3 s,
+# and pint imports dask when it is installed) in every command on four of the bundled cases.
+_NAMED: dict[str, tuple[float, Dimension]] = {
+    "deg": (math.pi / 180.0, (0, 0, 0, 0, 0)), "rev": (2.0 * math.pi, (0, 0, 0, 0, 0)),
+    "rpm": (2.0 * math.pi / 60.0, (0, 0, -1, 0, 0)), "min": (60.0, (0, 0, 1, 0, 0)), "h": (3600.0, (0, 0, 1, 0, 0)),
+}
 
 
 def _unprefixed(token: str) -> tuple[int, Dimension] | None:
@@ -203,7 +212,8 @@ _SI_EXPRESSION = re.compile(r"^(1/)?[A-Za-z]+(\^-?\d+)?([*/][A-Za-z]+(\^-?\d+)?)
 
 def _si_expression(unit: str) -> tuple[float, Dimension] | None:
     """Factor and dimension of a product/quotient of (prefixed) SI symbols (``N*s/m``, ``mm``,
-    ``1/ms``, ``kg*m^2``) or of ``%``, else None (then pint reads it).
+    ``1/ms``, ``kg*m^2``), of ``deg``, ``rev``, ``rpm``, ``min``, ``h`` (``deg/s``), or of ``%``,
+    else None (then pint reads it).
 
     Left to right as written: ``a/b*c`` is ``(a/b)*c``, which is how pint reads it too. The
     factor is the correctly rounded power of ten, as pint's own arithmetic gives to an ulp.
@@ -215,19 +225,25 @@ def _si_expression(unit: str) -> tuple[float, Dimension] | None:
         return None
     total = [0, 0, 0, 0, 0]
     ten = 0
+    named = 1.0  # the product of the non-decimal units' factors (deg, rpm, ...)
     for sign, token in re.findall(r"(^1/|[*/]?)([A-Za-z]+(?:\^-?\d+)?)", text):
         symbol, _, power = token.partition("^")
-        found = _symbol(symbol)
-        if found is None:
-            return None
         exponent = int(power) if power else 1
         if sign in ("/", "1/"):
             exponent = -exponent
-        ten += found[0] * exponent
-        for i, e in enumerate(found[1]):
+        if symbol in _NAMED:
+            scale, dimension = _NAMED[symbol]
+            named *= scale**exponent
+        else:
+            found = _symbol(symbol)
+            if found is None:
+                return None
+            ten += found[0] * exponent
+            dimension = found[1]
+        for i, e in enumerate(dimension):
             total[i] += e * exponent
     factor = 1.0 if ten == 0 else float(Fraction(10) ** ten)
-    return factor, tuple(total)  # type: ignore[return-value]
+    return factor * named, tuple(total)  # type: ignore[return-value]
 
 
 @lru_cache(maxsize=4096)

@@ -70,12 +70,14 @@ def _pint_factor(unit: str):
 
 
 def test_prefixed_si_symbols_read_without_pint_agree_with_pint():
-    """The pint-free reading of every prefixed SI symbol (and a few expressions of them) gives
-    pint's factor to 1e-15 and pint's dimension; a case in such units does not import pint."""
+    """The pint-free reading of every prefixed SI symbol, of deg, rev, rpm, min and h (and a few
+    expressions of them) gives pint's factor to 1e-15 and pint's dimension; a case in such units
+    does not import pint."""
     from mechsim.units import _COHERENT, _PREFIXES, _si_expression
 
     symbols = [prefix + symbol for prefix in _PREFIXES for symbol in [*_COHERENT, "g"] if symbol != "kg"]
-    expressions = ["%", "1/s", "1/ms", "N*s/m", "mN*m/A", "g*cm^2", "mm^2", "N/mm", "kN*m/rad", "uV*s/rad", "m/s^2"]
+    expressions = ["%", "1/s", "1/ms", "N*s/m", "mN*m/A", "g*cm^2", "mm^2", "N/mm", "kN*m/rad", "uV*s/rad", "m/s^2",
+                   "deg", "rev", "rpm", "min", "h", "deg/s", "deg/s^2", "N*m/deg", "rev/min", "mm/rev", "1/min", "km/h"]
     checked = 0
     for unit in symbols + expressions:
         fast = _si_expression(unit)
@@ -83,13 +85,13 @@ def test_prefixed_si_symbols_read_without_pint_agree_with_pint():
         if unit == "%":
             assert fast == (0.01, (0, 0, 0, 0, 0))
             continue
-        factor, dimension = _pint_factor(unit)
+        factor, dimension = _pint_factor(normalise_unit(unit))  # mechsim's spellings (rev) as pint reads them
         assert fast[1] == dimension, unit
         assert abs(fast[0] - factor) <= 1e-15 * abs(factor), (unit, fast[0], factor)
         checked += 1
     assert checked == len(symbols) + len(expressions) - 1
     # spellings pint must read (aliases, non-SI units, brackets) are not taken by the fast path
-    for unit in ("Nm", "mNm", "rpm", "deg", "V/(m/s)", "mm2", "kgm", "min", "h"):
+    for unit in ("Nm", "mNm", "V/(m/s)", "mm2", "kgm", "mdeg", "krpm", "hr", "degC", "turn"):
         assert _si_expression(unit) is None, unit
 
 
@@ -99,6 +101,7 @@ def test_si_case_loads_without_pint():
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2]
-    code = "import sys; from mechsim import load_case; load_case('cases/emps.yaml'); print('pint' in sys.modules)"
+    code = ("import sys; from mechsim import load_case; load_case('cases/emps.yaml'); load_case('cases/sicomat_5m4s_axis.yaml'); "
+            "print('pint' in sys.modules)")  # the axis case writes its phase margins in deg
     out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
