@@ -106,6 +106,27 @@ def test_a_mode_is_written_the_same_in_table_summary_and_figure(bundled_report, 
     assert "5 degrees of freedom" in html and "1 degrees" not in html
 
 
+@pytest.mark.parametrize("stem", ["sicomat_5m4s_axis", "emps"])
+def test_the_report_opens_with_the_summary_linking_every_analysis(stem, bundled_report, bundled_result):
+    """The first section is the summary: the verdict of the acceptance checks, then one group per
+    analysis the case ran, each linked to its section of the report."""
+    _, html = bundled_report(stem)
+    result = bundled_result(stem)
+    body = html.split("<body", 1)[1]
+    assert re.findall(r'<section id="([^"]+)"', body)[0] == "summary"
+    summary = body.split('<section id="summary">')[1].split("</section>")[0]
+    comparison = result.results.get("compare")
+    if comparison is not None and comparison.checks:
+        verdict = f"All {len(comparison.checks)} acceptance checks passed." if comparison.passed else "acceptance checks failed."
+        assert verdict in summary
+    links = re.findall(r'<tr class="group"><th colspan="2"><a href="#([^"]+)">', summary)
+    ran = {"modal": "modal", "reduce": "reduction", "frequency": "frequency", "tune": "tuning", "simulate": "simulation",
+           "compare": "comparison"}
+    assert sorted(links) == sorted(anchor for name, anchor in ran.items() if name in result.results)
+    for anchor in links:
+        assert f'id="{anchor}"' in body.split("</section>", 1)[1], anchor  # the section it links to is in the report
+
+
 def test_gain_units_and_frequencies_in_hz(bundled_report):
     _, html = bundled_report("sicomat_5m4s_axis")
     assert "<td>kv [1/s]</td>" in html and "<td>kp [A/(m/s)]</td>" in html and "<td>ti [s]</td>" in html

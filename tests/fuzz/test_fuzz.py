@@ -1,7 +1,7 @@
 """The fuzz suite (issue 18): mutated case files and measurement files through every command.
 
 The default run takes a small seeded sample; the extended run, ``MECHSIM_FUZZ_INPUTS=3000
-python -m pytest -m fuzz tests/fuzz``, takes that many inputs (two thirds cases, one third
+python -m pytest -m fuzz tests/fuzz`` (what nightly CI runs: ``.ci/nightly``), takes that many inputs (two thirds cases, one third
 measurement files) and writes its figures to ``MECHSIM_FUZZ_REPORT`` (default
 ``output/fuzz/summary.json``). Either fails on any internal error, traceback, hang (a command
 over 60 s), message without its location or with raw library text, leaked warning, or an
@@ -48,7 +48,7 @@ def test_extended_campaign():
     of them at a time (default 1)."""
     total = int(os.environ.get("MECHSIM_FUZZ_INPUTS", "0"))
     if total <= 0:
-        pytest.skip("the extended fuzz campaign runs with MECHSIM_FUZZ_INPUTS set (nightly: 3000)")
+        pytest.skip("the extended fuzz campaign runs with MECHSIM_FUZZ_INPUTS set (nightly CI: .ci/nightly, 3000 inputs)")
     jobs = int(os.environ.get("MECHSIM_FUZZ_JOBS", "1"))
     report = Path(os.environ.get("MECHSIM_FUZZ_REPORT", ROOT / "output" / "fuzz" / "summary.json"))
     cases = (2 * total) // 3
