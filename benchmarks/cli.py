@@ -1,6 +1,6 @@
 """Whole commands against the numerics inside them, side by side (issue 19).
 
-    python benchmarks/cli.py [--repeat 3] [--cases sicomat_5m4s_axis emps ...] [--skip-run] [--skip-chains]
+    python benchmarks/cli.py [--repeat 3] [--cases sicomat_5m4s_axis emps ...] [--skip-run] [--skip-chains] [--skip-startup]
 
 1. ``mechsim run CASE --no-pdf`` of every bundled case (a fresh process each time, as a user runs
    it) against its analyses' own wall time (``summary.json`` -> ``wall_time_s``, measured inside
@@ -11,6 +11,11 @@
 3. ``mechsim modal`` of the 2,000-body chain against a bare script that builds the same M and K
    with NumPy and calls ``scipy.linalg.eigh(K, M)`` (every mode, dense), both as whole processes.
    Target: the command takes at most 1.2x the bare script.
+4. Start-up: ``mechsim simulate CASE --json`` of short simulations split into what is inside it:
+   a bare process importing the libraries the command needs (numpy, SciPy's linalg and io,
+   numba, click, PyYAML), the compiled loop loaded from numba's cache (``jit_time_s``), the
+   simulation itself (``wall_time_s``), and the rest (mechsim's modules, reading and checking
+   the case, building the plant, the JSON). ``--skip-run --skip-chains`` runs this section alone.
 
 Each figure is the best of ``--repeat`` runs (the machine is shared: the best run is the one
 least disturbed). The ratios are printed next to their targets; nothing here asserts.
@@ -141,6 +146,37 @@ def chains(repeat: int, work: Path) -> None:
     print(f"  ratio mechsim / bare script: {modal / bare:.2f}   (target <= 1.2)")
 
 
+LIBRARIES = "import numpy, scipy.linalg, scipy.io, numba, click, yaml"  # what mechsim simulate imports of others
+STARTUP_CASES = ("emps", "sicomat_5m4s_axis")
+
+
+def startup(repeat: int) -> None:
+    bare = [sys.executable, "-c", LIBRARIES]
+    floor = min(timed(bare, ok=(0,)) for _ in range(repeat))
+    version = min(timed(mechsim("--version"), ok=(0,)) for _ in range(repeat))
+    print(f"\nstart-up of mechsim simulate --json, best of {repeat}; wall seconds (CPU in brackets)")
+    print(f"  python -c '{LIBRARIES}': {floor:5.2f} s ({cpu(bare):4.2f} s)   mechsim --version: {version:5.2f} s")
+    print(f"  {'case':<20} {'command':>15} {'libraries':>10} {'jit load':>9} {'simulation':>11} {'rest':>6}")
+    for stem in STARTUP_CASES:
+        command = mechsim("simulate", CASES / f"{stem}.yaml", "--json")
+        best, jit, wall = float("inf"), float("inf"), float("inf")
+        for _ in range(repeat):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            start = time.perf_counter()
+            done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
+            elapsed = time.perf_counter() - start
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            if done.returncode != 0:
+                raise SystemExit(f"{' '.join(map(str, command))} failed:\n{done.stderr[-3000:]}")
+            runs = json.loads(done.stdout)["runs"]
+            if elapsed < best:
+                best, used = elapsed, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+                jit = sum(r.get("jit_time_s") or 0.0 for r in runs)
+                wall = sum(r["wall_time_s"] for r in runs)
+        rest = best - floor - jit - wall
+        print(f"  {stem:<20} {best:6.2f} s ({used:4.2f}) {floor:8.2f} s {jit:7.2f} s {wall:9.3f} s {rest:5.2f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
@@ -148,6 +184,7 @@ def main() -> None:
     parser.add_argument("--skip-run", action="store_true", help="leave out the mechsim run timings")
     parser.add_argument("--skip-pdf", action="store_true", help="time mechsim run without the PDF only")
     parser.add_argument("--skip-chains", action="store_true", help="leave out validate and modal of the chains")
+    parser.add_argument("--skip-startup", action="store_true", help="leave out the start-up split of mechsim simulate")
     args = parser.parse_args()
     stems = args.cases or sorted(p.stem for p in CASES.glob("*.yaml"))
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
@@ -159,6 +196,8 @@ def main() -> None:
             run_cases(stems, args.repeat, work, pdf=not args.skip_pdf)
         if not args.skip_chains:
             chains(args.repeat, work)
+        if not args.skip_startup:
+            startup(args.repeat)
     print(f"load average after: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
 
 
