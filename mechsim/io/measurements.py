@@ -646,17 +646,56 @@ def _read_mdf(path: Path, read):
         from asammdf import MDF
     except ImportError:
         raise DataError(path, "reading MDF4 channels needs asammdf: pip install asammdf") from None
-    try:
-        with _asammdf_errors(path):
-            mdf = MDF(str(path))
-            try:
-                return read(mdf)
-            finally:
-                mdf.close()
-    except DataError:
-        raise
-    except Exception as exc:
-        raise DataError(path, f"damaged or not an MDF4 file ({library_says('asammdf', exc)})") from None
+    failure = None
+    with _asammdf_finalizers() as finalizers:
+        try:
+            with _asammdf_errors(path):
+                mdf = MDF(str(path))
+                try:
+                    return read(mdf)
+                finally:
+                    mdf.close()
+        except DataError as error:
+            failure = error
+        except Exception as exc:
+            failure = DataError(path, f"damaged or not an MDF4 file ({library_says('asammdf', exc)})")
+        # drop asammdf's exception (its traceback holds the half-built MDF object) before the
+        # finalizers run, so that they run here and not when the error reaches the console
+        failure.__context__ = failure.__cause__ = None
+        finalizers.failed = True
+    raise failure.with_traceback(None)
+
+
+class _asammdf_finalizers(contextlib.AbstractContextManager):
+    """After a failed open, asammdf's half-built MDF object prints a traceback when it is collected
+    (``MDF4.__del__`` closes a file attribute its constructor never set: "Exception ignored in
+    ... AttributeError"; found by the fuzzing). Such objects are collected on leaving this block
+    when ``failed`` is set, and what their finalizers raise is dropped; other objects' unraisable
+    errors still reach the hook that was installed."""
+
+    failed = False
+
+    def __enter__(self):
+        import sys
+
+        self.previous = sys.unraisablehook
+
+        def hook(unraisable, previous=self.previous):
+            if not getattr(unraisable.object, "__module__", "").startswith("asammdf"):
+                previous(unraisable)
+
+        sys.unraisablehook = hook
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import gc
+        import sys
+
+        try:
+            if self.failed:
+                gc.collect()  # frames and exceptions form cycles: the collector, not reference counts
+        finally:
+            sys.unraisablehook = self.previous
 
 
 def read_mdf_measurement(path: Path, sources: list[Source], *, allow_gaps: bool = False) -> Measurement:

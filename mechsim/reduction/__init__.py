@@ -24,7 +24,9 @@ def reduce_system(system, model_spec, spec, *, responses: bool = True):
     from .lumping import lumping_reduction
     from .modal import modal_truncation_second_order, modal_truncation_state_space
 
-    linear = system.linear
+    linear = getattr(system, "linear", None)
+    if linear is None:  # a System without a stored linear model (a Stewart platform on drives): its linearisation, or why not
+        linear = system.linearize()
     rigid = getattr(system, "rigid_body_modes", None)
     if spec.method in ("balanced", "balanced-dc"):
         result = balanced_reduction(linear, order=spec.order, tol=spec.tol, dc=spec.method == "balanced-dc", rigid_body_modes=rigid)

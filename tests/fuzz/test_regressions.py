@@ -564,3 +564,44 @@ def test_14_a_plant_too_stiff_for_rk4_is_refused_with_what_to_do(cli, case_dir):
     fastest = float(np.max(np.abs(np.linalg.eigvals(plant.a))))
     assert rate == pytest.approx(fastest, rel=1e-3)
     assert abs(substeps - math.ceil(0.001 * fastest / 0.3)) <= 1
+
+
+# ------------------------------------------------------------------ found by the 3,000-input campaign
+def test_loops_and_reduction_of_a_stewart_platform_on_drives_say_why_not(cli):
+    """Input case:110 of the campaign (seed 20261215) -- and the bundled stewart_bldc as it is:
+    tune, frequency and reduce crashed with "'DrivenStewart' object has no attribute 'linear'"."""
+    path = CASES / "stewart_bldc.yaml"
+    line = line_of(path.read_text(encoding="utf-8"), "type: stewart")
+    for command in ("tune", "frequency"):
+        expect_problem(cli(command, path), path, line, "model.type", "which a stewart model with drives does not have")
+    for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
+        expect_error(cli("reduce", path, "--method", method, *size), 3, "a platform on drive trains has no stiffness of its own",
+                     "give legs.stiffness")
+
+
+@pytest.mark.skipif(not __import__("importlib.util").util.find_spec("asammdf"), reason="MDF4 needs asammdf")
+@pytest.mark.parametrize("index", [8, 28])
+def test_a_damaged_mdf4_file_is_refused_without_asammdfs_traceback(tmp_path, index):
+    """Inputs measurement:8 and :28 of the campaign: an MDF4 file spliced so that asammdf's open
+    fails half-way; the half-built object's finalizer printed "Exception ignored in MDF4.__del__"
+    with a traceback beside the clean message, when it was collected."""
+    import gc
+
+    from mechsim.errors import DataError
+    from mechsim.io.measurements import read_header
+
+    from .corpus import measurement_input
+
+    item = measurement_input(20261215, index, tmp_path)
+    assert item.base == "mdf_channels" and "splice" in item.mutation
+    path = tmp_path / "damaged.mf4"
+    path.write_bytes(item.data)
+    unraisable = []
+    previous, sys.unraisablehook = sys.unraisablehook, unraisable.append
+    try:
+        with pytest.raises(DataError, match=r"damaged.mf4: damaged or not an MDF4 file \(asammdf: "):
+            read_header(path)
+        gc.collect()
+    finally:
+        sys.unraisablehook = previous
+    assert unraisable == [], [f"{u.exc_type.__name__}: {u.exc_value} in {u.object!r}" for u in unraisable]
