@@ -82,8 +82,8 @@ def _check_parameters(spec: CaseSpec, ctx: Context) -> None:
             seen[resolved.canonical] = path
             if where.endswith(".path"):
                 value, unit = float(current), unit_of(spec, path)
-            elif unit_of(spec, path) != unit_of(spec, p.path):
-                ctx.error(where, f"{path} is in {unit_of(spec, path)}, {p.path} in {unit_of(spec, p.path)}: they cannot be tied")
+            elif value is not None and unit_of(spec, path) != unit:  # (a path that did not resolve has its problem)
+                ctx.error(where, f"{path} is in {unit_of(spec, path)}, {p.path} in {unit}: they cannot be tied")
         if value is None:
             continue
         _check_units(ctx, key, unit)

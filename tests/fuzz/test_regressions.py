@@ -605,3 +605,15 @@ def test_a_damaged_mdf4_file_is_refused_without_asammdfs_traceback(tmp_path, ind
     finally:
         sys.unraisablehook = previous
     assert unraisable == [], [f"{u.exc_type.__name__}: {u.exc_value} in {u.object!r}" for u in unraisable]
+
+
+def test_a_tied_parameter_beside_a_path_that_does_not_resolve(cli, case_dir):
+    """Input case:691 of the campaign: the estimation run's offset disturbance renamed, so the
+    identified path names no item; validate crashed on the tied path's unit check (PathError)."""
+    text = edited("emps_identify.yaml", ("        - {input: offset, signal: {type: constant, value: 0 N}}",
+                                         "        - {input: shift, signal: {type: constant, value: 0 N}}"))
+    path = write(case_dir, "untied.yaml", text)
+    result = cli("validate", path)
+    expect_problem(result, path, line_of(text, 'path: "analyses.simulate[estimation].disturbances[offset]'),
+                   "analyses.identify.parameters[3].path", "has no item labelled 'offset'")
+    expect_problem(result, path, line_of(text, "input: shift"), "analyses.simulate[0].disturbances[0].input", "not a model input")
