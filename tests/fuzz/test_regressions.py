@@ -569,11 +569,12 @@ def test_14_a_plant_too_stiff_for_rk4_is_refused_with_what_to_do(cli, case_dir):
 # ------------------------------------------------------------------ found by the 3,000-input campaign
 def test_loops_and_reduction_of_a_stewart_platform_on_drives_say_why_not(cli):
     """Input case:110 of the campaign (seed 20261215) -- and the bundled stewart_bldc as it is:
-    tune, frequency and reduce crashed with "'DrivenStewart' object has no attribute 'linear'"."""
+    tune, frequency and reduce crashed with "'DrivenStewart' object has no attribute 'linear'"
+    (main refuses the loops at model.type since 644f978; reduce crashed still)."""
     path = CASES / "stewart_bldc.yaml"
     line = line_of(path.read_text(encoding="utf-8"), "type: stewart")
     for command in ("tune", "frequency"):
-        expect_problem(cli(command, path), path, line, "model.type", "which a stewart model with drives does not have")
+        expect_problem(cli(command, path), path, line, "model.type", "not of a stewart model")
     for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
         expect_error(cli("reduce", path, "--method", method, *size), 3, "a platform on drive trains has no stiffness of its own",
                      "give legs.stiffness")
