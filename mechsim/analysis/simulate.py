@@ -262,6 +262,7 @@ def simulate(
                              method=solver.variable_method, output_step=output_step, name=name)
         sample_time = None
     integrated = time.perf_counter()
+    _check_finite(system, run, name)
     signals: dict[str, Signal] = {}
     for key, unit, values, description in system.signals(run.time, run.x, run.w, run.modes):
         signals[key] = Signal(key, unit, np.asarray(values, dtype=float), description)
@@ -277,6 +278,21 @@ def simulate(
                             sample_time=sample_time, substeps=run.substeps, notes=tuple(run.notes),
                             jit_time_s=jit_seconds, postprocessing_time_s=time.perf_counter() - integrated,
                             integration_time_s=run.integration_seconds, modes_built=run.modes_built)
+
+
+def _check_finite(system, run, name: str) -> None:
+    """A run whose states became NaN or infinite is an analysis failure at the first such sample,
+    never a result: found by the fuzzing, a Stewart platform whose base joints nearly coincide
+    ran on in HHT with NaN from t = 3.71 s to the end, exit 0, and its report drew NaN axes."""
+    states = np.asarray(run.x, dtype=float)
+    if states.size == 0 or np.isfinite(states).all():
+        return
+    row, column = np.argwhere(~np.isfinite(states.reshape(states.shape[0], -1)))[0]
+    names = [getattr(s, "name", str(s)) for s in getattr(system, "states", ())]
+    which = names[column] if states.ndim == 2 and column < len(names) else f"state {column}"
+    raise AnalysisError(f"{name}: the solution is not finite from t = {float(run.time[row]):.6g} s on ({which} = "
+                        f"{states.reshape(states.shape[0], -1)[row, column]}; {run.method}): the model left what the "
+                        "solver can follow (a singular configuration, a diverging step); check the model's values and units")
 
 
 def available_memory() -> int | None:

@@ -618,3 +618,15 @@ def test_a_tied_parameter_beside_a_path_that_does_not_resolve(cli, case_dir):
     expect_problem(result, path, line_of(text, 'path: "analyses.simulate[estimation].disturbances[offset]'),
                    "analyses.identify.parameters[3].path", "has no item labelled 'offset'")
     expect_problem(result, path, line_of(text, "input: shift"), "analyses.simulate[0].disturbances[0].input", "not a model input")
+
+
+def test_a_simulation_that_goes_non_finite_is_an_analysis_failure(cli, case_dir):
+    """Input case:1175 of the campaign: base joint 6 of the Stewart platform moved to -1e-9 rad
+    (near joint 1's circle position); HHT ran on with NaN states from t = 3.71 s to the end, exit
+    0, and only the report's drawing failed ("Axis limits cannot be NaN or Inf", exit 3 as an
+    internal error). The run itself fails now, at the first non-finite sample."""
+    text = edited("stewart_platform.yaml", ("230 deg, 250 deg]", "230 deg, -1.0e-09]"), ("duration: 12.5 s", "duration: 4 s"))
+    path = write(case_dir, "nan.yaml", text)
+    stderr = expect_error(cli("simulate", path, "--json"), 3, "table2: the solution is not finite from t = 3.71 s on (platform:",
+                          "check the model's values and units")
+    assert "internal error" not in stderr
