@@ -143,6 +143,11 @@ def _modal(case: Case, system: System, spec, earlier: dict) -> ModalResult:
     from .analysis.modal import modal_analysis, modal_analysis_state_space
     from .models.linear import StateSpaceModel
 
+    if not hasattr(system, "linearize"):  # found by the fuzzing: modal of a rail_contact case was an internal error
+        from .errors import CaseError
+
+        raise CaseError([case.problem("model.type", f"modal analysis needs a model with dynamics (lumped, state_space, "
+                                                    f"second_order, multibody, stewart), not a {case.spec.model.type} model")])
     linear = system.linearize()
     if isinstance(linear, StateSpaceModel):
         return modal_analysis_state_space(linear, modes=spec.modes)
@@ -241,6 +246,9 @@ def reduction_problem(system: System, spec) -> tuple[str, str] | None:
 
     from .models.linear import SecondOrderModel
 
+    if not hasattr(system, "linear") and not hasattr(system, "linearize"):  # a wheel/rail contact geometry (fuzzing)
+        return "method", "the model has no dynamics to reduce: reduction works on lumped, state_space, second_order, multibody " \
+                         "and stewart models"
     linear = getattr(system, "linear", None)
     if linear is None:  # a model kind without a linear model: the reduction says what it needs
         return None

@@ -630,3 +630,15 @@ def test_a_simulation_that_goes_non_finite_is_an_analysis_failure(cli, case_dir)
     stderr = expect_error(cli("simulate", path, "--json"), 3, "table2: the solution is not finite from t = 3.71 s on (platform:",
                           "check the model's values and units")
     assert "internal error" not in stderr
+
+
+def test_modal_and_reduce_of_a_wheel_rail_contact_case_say_why_not(cli):
+    """Inputs case:1229, 1271, 1334, 1354, 1376 of the campaign -- and the bundled rail_contact
+    cases as they are: modal and reduce crashed ("'RailContactModel' object has no attribute
+    'linearize'"); a contact geometry has no dynamics."""
+    for stem in ("rail_contact_s1002_uic60", "rail_contact_en15302_e1"):
+        path = CASES / f"{stem}.yaml"
+        line = line_of(path.read_text(encoding="utf-8"), "type: rail_contact")
+        expect_problem(cli("modal", path), path, line, "model.type", "not a rail_contact model")
+        for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
+            expect_error(cli("reduce", path, "--method", method, *size), 2, "Invalid value for --method: the model has no dynamics")
