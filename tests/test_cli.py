@@ -85,6 +85,29 @@ def test_python_dash_m(tmp_path):
     assert done.returncode == 0 and "mechsim" in done.stdout
 
 
+def test_the_console_command_exits_with_its_code_its_whole_output_and_its_atexit_handlers(tmp_path):
+    """The console entry point leaves without the interpreter's finalization (mechsim/cli:
+    MechsimGroup.main); what a user sees must be the same: the exit code, every byte written,
+    and what atexit handlers do (here one writing a file)."""
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    done = subprocess.run([sys.executable, "-m", "mechsim", "simulate", CASES / "emps.yaml", "--json"], capture_output=True,
+                          text=True, cwd=ROOT, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["runs"][0]["steps"] == 24840  # the whole document arrived
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("model: {type: lumped, bodies: [{name: a, mass: -1}]}\n")
+    marker = tmp_path / "atexit.txt"
+    code = ("import atexit, pathlib, sys; from mechsim.cli import main; "
+            f"atexit.register(lambda: pathlib.Path({str(marker)!r}).write_text('ran')); sys.argv = ['mechsim', 'validate', {str(bad)!r}]; main()")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert done.returncode == 2 and f"{bad}:1: model.bodies[0].mass: " in done.stderr, done.stderr
+    assert marker.read_text() == "ran"
+
+
 def test_simulate_json_has_the_fixed_keys(cli):
     result = cli("simulate", CASES / "emps.yaml", "--json")
     assert result.exit_code == 0, result.stderr

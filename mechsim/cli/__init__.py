@@ -81,6 +81,43 @@ class MechsimGroup(click.Group):
         debug = bool(ctx.params.get("debug"))
         return run_guarded(lambda: super(MechsimGroup, self).invoke(ctx), debug=debug)
 
+    def main(self, args=None, *positional, **extra):
+        """The console command (arguments from ``sys.argv``): the command's exit code without
+        tearing the interpreter down. With numba's LLVM, SciPy and matplotlib loaded, Python's
+        finalization (every module and object destroyed) took 0.25 s of CPU after a 4 ms
+        simulation (``mechsim simulate cases/emps.yaml --json``: 1.02 -> 0.77 s, measured).
+        Output is flushed and the atexit handlers run first; with another thread alive, or
+        called with arguments (click's test runner, scripts) or ``standalone_mode=False``, it
+        exits (or returns) as Python always does."""
+        if args is not None or positional or not extra.get("standalone_mode", True):
+            return super().main(args, *positional, **extra)
+        try:
+            super().main(args, **extra)
+            code = 0
+        except SystemExit as exit:
+            code = exit.code
+        _exit_at_once(code)
+
+
+def _exit_at_once(code) -> None:
+    """``sys.exit(code)`` without the interpreter's finalization, when nothing else runs."""
+    import atexit
+    import threading
+
+    if not isinstance(code, int):
+        if code is not None:  # sys.exit's rule: anything else is printed and is exit status 1
+            print(code, file=sys.stderr)
+        code = 0 if code is None else 1
+    if threading.active_count() > 1:
+        raise SystemExit(code)
+    atexit._run_exitfuncs()  # logging.shutdown, temporary folders, multiprocessing's clean-up
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):  # a closed pipe (mechsim ... | head): as Python's own exit does, status 120
+        code = code or 120
+    os._exit(code)
+
 
 @click.group(cls=MechsimGroup, epilog=EPILOG, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
