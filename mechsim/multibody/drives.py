@@ -241,7 +241,7 @@ class DrivenStewart:
         from ..control.limits import command_limits, limits_record
         from ..solvers import _loop
         from ..solvers.records import Records
-        from ..solvers.sampled import OMEGA_H, fastest_rate
+        from ..solvers.sampled import MAX_AUTO_SUBSTEPS, OMEGA_H, fastest_rate
         from .hht import HHT
 
         _refuse(controller, reference, x0, self.name)
@@ -269,7 +269,14 @@ class DrivenStewart:
         el = plant.element_tables
         n_x, n_w, n_m, n_i = self._sizes
         count = n_m
-        substeps = max(2, int(math.ceil(step * fastest_rate(plant) / OMEGA_H)))
+        rate = fastest_rate(plant)
+        substeps = max(2, int(math.ceil(step * rate / OMEGA_H)))
+        if 6 * substeps * n_steps > MAX_AUTO_SUBSTEPS:  # found by the fuzzing: a 2.5e-13 H winding ran for hours in silence
+            raise AnalysisError(
+                f"{name}: a leg drive's fastest mode ({rate:.4g} rad/s, {rate / (2 * math.pi):.4g} Hz) needs {substeps} RK4 "
+                f"sub-steps per {step:g} s HHT step, {6 * substeps * n_steps:.3g} in all for the six drives: the drive is stiff "
+                "for an explicit method at this step (hours of computing); check the drive's values and units (its inductance, "
+                "resistance, inertias and ratios)")
         stroke_row, rate_row = self._leg_rows
         n_dof = plant.n_dof
         params = cascade.parameters()

@@ -642,3 +642,13 @@ def test_modal_and_reduce_of_a_wheel_rail_contact_case_say_why_not(cli):
         expect_problem(cli("modal", path), path, line, "model.type", "not a rail_contact model")
         for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
             expect_error(cli("reduce", path, "--method", method, *size), 2, "Invalid value for --method: the model has no dynamics")
+
+
+def test_leg_drives_too_stiff_for_rk4_are_refused_at_once(cli, case_dir):
+    """Input case:1928 of the campaign: a winding of 2.5e-13 H makes each leg drive's fastest mode
+    4.8e11 rad/s; the six drives' RK4 at every HHT step ran past the campaign's limit (a hang).
+    Refused before the run starts, like the sampled solver's rule (MAX_AUTO_SUBSTEPS)."""
+    text = edited("stewart_bldc.yaml", ("phase_inductance: 0.25 mH", "phase_inductance: 2.5e-10 mH"))
+    path = write(case_dir, "stiff_drive.yaml", text)
+    expect_error(cli("simulate", path, "--json"), 3, "a leg drive's fastest mode (4.8e+11 rad/s", "RK4 sub-steps per 0.0005 s HHT step",
+                 "check the drive's values and units")
