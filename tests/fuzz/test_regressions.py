@@ -564,3 +564,91 @@ def test_14_a_plant_too_stiff_for_rk4_is_refused_with_what_to_do(cli, case_dir):
     fastest = float(np.max(np.abs(np.linalg.eigvals(plant.a))))
     assert rate == pytest.approx(fastest, rel=1e-3)
     assert abs(substeps - math.ceil(0.001 * fastest / 0.3)) <= 1
+
+
+# ------------------------------------------------------------------ found by the 3,000-input campaign
+def test_loops_and_reduction_of_a_stewart_platform_on_drives_say_why_not(cli):
+    """Input case:110 of the campaign (seed 20261215) -- and the bundled stewart_bldc as it is:
+    tune, frequency and reduce crashed with "'DrivenStewart' object has no attribute 'linear'"
+    (main refuses the loops at model.type since 644f978; reduce crashed still)."""
+    path = CASES / "stewart_bldc.yaml"
+    line = line_of(path.read_text(encoding="utf-8"), "type: stewart")
+    for command in ("tune", "frequency"):
+        expect_problem(cli(command, path), path, line, "model.type", "not of a stewart model")
+    for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
+        expect_error(cli("reduce", path, "--method", method, *size), 3, "a platform on drive trains has no stiffness of its own",
+                     "give legs.stiffness")
+
+
+@pytest.mark.skipif(not __import__("importlib.util").util.find_spec("asammdf"), reason="MDF4 needs asammdf")
+@pytest.mark.parametrize("index", [8, 28])
+def test_a_damaged_mdf4_file_is_refused_without_asammdfs_traceback(tmp_path, index):
+    """Inputs measurement:8 and :28 of the campaign: an MDF4 file spliced so that asammdf's open
+    fails half-way; the half-built object's finalizer printed "Exception ignored in MDF4.__del__"
+    with a traceback beside the clean message, when it was collected."""
+    import gc
+
+    from mechsim.errors import DataError
+    from mechsim.io.measurements import read_header
+
+    from .corpus import measurement_input
+
+    item = measurement_input(20261215, index, tmp_path)
+    assert item.base == "mdf_channels" and "splice" in item.mutation
+    path = tmp_path / "damaged.mf4"
+    path.write_bytes(item.data)
+    unraisable = []
+    previous, sys.unraisablehook = sys.unraisablehook, unraisable.append
+    try:
+        with pytest.raises(DataError, match=r"damaged.mf4: damaged or not an MDF4 file \(asammdf: "):
+            read_header(path)
+        gc.collect()
+    finally:
+        sys.unraisablehook = previous
+    assert unraisable == [], [f"{u.exc_type.__name__}: {u.exc_value} in {u.object!r}" for u in unraisable]
+
+
+def test_a_tied_parameter_beside_a_path_that_does_not_resolve(cli, case_dir):
+    """Input case:691 of the campaign: the estimation run's offset disturbance renamed, so the
+    identified path names no item; validate crashed on the tied path's unit check (PathError)."""
+    text = edited("emps_identify.yaml", ("        - {input: offset, signal: {type: constant, value: 0 N}}",
+                                         "        - {input: shift, signal: {type: constant, value: 0 N}}"))
+    path = write(case_dir, "untied.yaml", text)
+    result = cli("validate", path)
+    expect_problem(result, path, line_of(text, 'path: "analyses.simulate[estimation].disturbances[offset]'),
+                   "analyses.identify.parameters[3].path", "has no item labelled 'offset'")
+    expect_problem(result, path, line_of(text, "input: shift"), "analyses.simulate[0].disturbances[0].input", "not a model input")
+
+
+def test_a_simulation_that_goes_non_finite_is_an_analysis_failure(cli, case_dir):
+    """Input case:1175 of the campaign: base joint 6 of the Stewart platform moved to -1e-9 rad
+    (near joint 1's circle position); HHT ran on with NaN states from t = 3.71 s to the end, exit
+    0, and only the report's drawing failed ("Axis limits cannot be NaN or Inf", exit 3 as an
+    internal error). The run itself fails now, at the first non-finite sample."""
+    text = edited("stewart_platform.yaml", ("230 deg, 250 deg]", "230 deg, -1.0e-09]"), ("duration: 12.5 s", "duration: 4 s"))
+    path = write(case_dir, "nan.yaml", text)
+    stderr = expect_error(cli("simulate", path, "--json"), 3, "table2: the solution is not finite from t = 3.71 s on (platform:",
+                          "check the model's values and units")
+    assert "internal error" not in stderr
+
+
+def test_modal_and_reduce_of_a_wheel_rail_contact_case_say_why_not(cli):
+    """Inputs case:1229, 1271, 1334, 1354, 1376 of the campaign -- and the bundled rail_contact
+    cases as they are: modal and reduce crashed ("'RailContactModel' object has no attribute
+    'linearize'"); a contact geometry has no dynamics."""
+    for stem in ("rail_contact_s1002_uic60", "rail_contact_en15302_e1"):
+        path = CASES / f"{stem}.yaml"
+        line = line_of(path.read_text(encoding="utf-8"), "type: rail_contact")
+        expect_problem(cli("modal", path), path, line, "model.type", "not a rail_contact model")
+        for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
+            expect_error(cli("reduce", path, "--method", method, *size), 2, "Invalid value for --method: the model has no dynamics")
+
+
+def test_leg_drives_too_stiff_for_rk4_are_refused_at_once(cli, case_dir):
+    """Input case:1928 of the campaign: a winding of 2.5e-13 H makes each leg drive's fastest mode
+    4.8e11 rad/s; the six drives' RK4 at every HHT step ran past the campaign's limit (a hang).
+    Refused before the run starts, like the sampled solver's rule (MAX_AUTO_SUBSTEPS)."""
+    text = edited("stewart_bldc.yaml", ("phase_inductance: 0.25 mH", "phase_inductance: 2.5e-10 mH"))
+    path = write(case_dir, "stiff_drive.yaml", text)
+    expect_error(cli("simulate", path, "--json"), 3, "a leg drive's fastest mode (4.8e+11 rad/s", "RK4 sub-steps per 0.0005 s HHT step",
+                 "check the drive's values and units")
