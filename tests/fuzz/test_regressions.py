@@ -570,11 +570,11 @@ def test_14_a_plant_too_stiff_for_rk4_is_refused_with_what_to_do(cli, case_dir):
 def test_loops_and_reduction_of_a_stewart_platform_on_drives_say_why_not(cli):
     """Input case:110 of the campaign (seed 20261215) -- and the bundled stewart_bldc as it is:
     tune, frequency and reduce crashed with "'DrivenStewart' object has no attribute 'linear'"
-    (main refuses the loops at model.type since 644f978; reduce crashed still)."""
+    (main refuses the loops at the case's analyses; reduce crashed still)."""
     path = CASES / "stewart_bldc.yaml"
-    line = line_of(path.read_text(encoding="utf-8"), "type: stewart")
+    line = line_of(path.read_text(encoding="utf-8"), "analyses:")
     for command in ("tune", "frequency"):
-        expect_problem(cli(command, path), path, line, "model.type", "not of a stewart model")
+        expect_problem(cli(command, path), path, line, "analyses", "the loops of a stewart model's drives are not analysed yet")
     for method, size in (("modal", ("--order", "1")), ("balanced", ("--order", "2")), ("lumping", ("--fmax", "100"))):
         expect_error(cli("reduce", path, "--method", method, *size), 3, "a platform on drive trains has no stiffness of its own",
                      "give legs.stiffness")
