@@ -645,7 +645,7 @@ def write_outputs(case_result: CaseResult, output_dir, *, pdf: bool = False) -> 
     or nothing: the folder is staged beside the target and renamed into place."""
     from pathlib import Path
 
-    from .io.results import dumps, staged_directory
+    from .io.results import csv_text, dumps, staged_directory
     from .report.render import build_figures, render_html, render_pdf
 
     document = summary(case_result)
@@ -658,7 +658,7 @@ def write_outputs(case_result: CaseResult, output_dir, *, pdf: bool = False) -> 
         for name, result in case_result.results.items():
             tables = result.tables() if hasattr(result, "tables") else {name: result.to_pandas()}
             for table_name, table in tables.items():
-                table.to_csv(staging / f"{table_name}.csv", float_format="%.10g", lineterminator="\n")
+                (staging / f"{table_name}.csv").write_text(csv_text(table), encoding="utf-8")
         (staging / "report.html").write_text(html, encoding="utf-8")
         if pdf_bytes is not None:
             (staging / "report.pdf").write_bytes(pdf_bytes)

@@ -27,12 +27,12 @@ def modal(case: str, modes: int | None, undamped_only: bool, as_json: bool, csv_
     carry most of its kinetic energy. Rigid-body modes are marked as such.
     """
     from .. import api
-    from ..io.results import dumps, write_text_atomic
+    from ..io.results import csv_text, dumps, write_text_atomic
 
     loaded = api.load_case(case)
     result = api.modal_analysis(loaded, modes=modes, damped=False if undamped_only else None)
     if csv_path:
-        write_text_atomic(csv_path, result.to_pandas().to_csv(float_format="%.10g", lineterminator="\n"))
+        write_text_atomic(csv_path, csv_text(result.to_pandas()))
     if as_json:
         document = {"case": loaded.name, **result.to_dict()}
         click.echo(dumps(document), nl=False)

@@ -65,7 +65,7 @@ def simulate(case: str, output: Path | None, only_run: str | None, as_json: bool
 
 def write_signals(result, output: Path) -> None:
     from ..errors import ReportError
-    from ..io.results import write_bytes_atomic, write_text_atomic
+    from ..io.results import csv_text, write_bytes_atomic, write_text_atomic
 
     suffix = output.suffix.lower()
     if suffix not in (".csv", ".parquet"):
@@ -75,7 +75,7 @@ def write_signals(result, output: Path) -> None:
         target = output if len(runs) == 1 else output.with_name(f"{output.stem}_{name}{output.suffix}")
         frame = run.to_pandas()
         if suffix == ".csv":
-            write_text_atomic(target, frame.to_csv(float_format="%.10g", lineterminator="\n"))
+            write_text_atomic(target, csv_text(frame))
         else:
             try:
                 import pyarrow  # noqa: F401

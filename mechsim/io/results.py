@@ -73,6 +73,35 @@ def _umask() -> int:
     return mask
 
 
+CSV_FORMAT = "%.10g"  # ten significant digits in every CSV table mechsim writes
+
+
+def csv_text(frame) -> str:
+    """A DataFrame as CSV text, numbers with ten significant digits (``CSV_FORMAT``), as
+    ``frame.to_csv(float_format=CSV_FORMAT)`` writes it.
+
+    A finite numeric table -- every simulation and comparison table -- is formatted by NumPy a row
+    at a time (5x faster than pandas' value-by-value formatting: 1.2 s of `mechsim run` of the
+    EMPS case went to it); any other table (text or boolean columns, missing values, which pandas
+    writes as empty fields) is written by pandas."""
+    import io
+
+    import numpy as np
+
+    values = frame.to_numpy()
+    index = frame.index.to_numpy()
+    fast = (values.dtype.kind in "fiu" and index.dtype.kind in "fiu" and frame.columns.nlevels == 1
+            and frame.index.nlevels == 1 and bool(np.isfinite(values).all()) and bool(np.isfinite(index).all()))
+    if not fast:
+        return frame.to_csv(float_format=CSV_FORMAT, lineterminator="\n")
+    buffer = io.StringIO()
+    buffer.write(frame.iloc[:0].to_csv(lineterminator="\n"))  # the header, quoted as pandas quotes it
+    if len(frame):
+        np.savetxt(buffer, np.column_stack([index.astype(float), values.astype(float)]), fmt=CSV_FORMAT,
+                   delimiter=",", newline="\n")
+    return buffer.getvalue()
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Write a text file (UTF-8) through a temporary sibling and rename it into place."""
     write_bytes_atomic(path, text.encode("utf-8"))
