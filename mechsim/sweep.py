@@ -26,6 +26,7 @@ worker was lost more often than the retries allow).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import io
 import itertools
@@ -72,7 +73,7 @@ class SweepPlan:
         The case every point starts from: the original with its ``analyses`` replaced by the
         analyses each point runs (the case's own settings of each, or their defaults).
     kind : str
-        ``grid`` or ``monte_carlo``.
+        ``grid``, ``monte_carlo`` or ``sensitivity``.
     parameters : tuple of str
         The case paths as written.
     units : tuple of str
@@ -84,6 +85,8 @@ class SweepPlan:
         Column name -> result path.
     digest : str
         SHA-256 of the case file and the points (a resumed sweep must have the same).
+    sensitivity : SensitivitySpec or None
+        The method, samples and bounds of a sensitivity sweep (its points are SALib's samples).
     """
 
     case: Case
@@ -94,6 +97,7 @@ class SweepPlan:
     analyses: tuple[str, ...]
     outputs: dict[str, str]
     digest: str
+    sensitivity: Any = None
 
     def values(self, index: int) -> dict[str, float]:
         return dict(zip(self.parameters, self.points[index]))
@@ -120,6 +124,10 @@ def plan_sweep(case: Case) -> SweepPlan:
             else:
                 axes.append(tuple(float(v) for v in np.linspace(axis.range[0], axis.range[1], axis.count)))
         points = tuple(itertools.product(*axes))  # the first parameter varies slowest
+    elif sweep.sensitivity is not None:
+        kind = "sensitivity"
+        parameters = tuple(sweep.sensitivity.bounds)
+        points = tuple(tuple(float(v) for v in row) for row in sensitivity_samples(sweep.sensitivity))
     else:
         kind = "monte_carlo"
         mc = sweep.monte_carlo
@@ -139,7 +147,68 @@ def plan_sweep(case: Case) -> SweepPlan:
     base = point_base(case)
     record = json.dumps({"points": points, "parameters": parameters, "analyses": sweep.analyses, "outputs": sweep.outputs})
     digest = hashlib.sha256(f"{case.digest}\n{record}".encode()).hexdigest()
-    return SweepPlan(base, kind, parameters, units, points, tuple(sweep.analyses), dict(sweep.outputs), digest)
+    return SweepPlan(base, kind, parameters, units, points, tuple(sweep.analyses), dict(sweep.outputs), digest,
+                     sweep.sensitivity)
+
+
+def _problem(sensitivity) -> dict:
+    """SALib's problem: the case paths and their uniform bounds [SI]."""
+    return {"num_vars": len(sensitivity.bounds), "names": list(sensitivity.bounds),
+            "bounds": [[float(lo), float(hi)] for lo, hi in sensitivity.bounds.values()]}
+
+
+def sensitivity_samples(sensitivity):
+    """SALib's sample points [SI], one row per point: Morris trajectories (``samples`` x (D + 1)
+    rows, ``levels`` grid levels) or Saltelli's scheme on a scrambled Sobol sequence without
+    second-order terms (``samples`` x (D + 2) rows), both seeded."""
+    from SALib.sample import morris, sobol
+
+    problem = _problem(sensitivity)
+    if sensitivity.method == "morris":
+        return morris.sample(problem, sensitivity.samples, num_levels=sensitivity.levels or MORRIS_LEVELS, seed=sensitivity.seed)
+    return sobol.sample(problem, sensitivity.samples, calc_second_order=False, seed=sensitivity.seed)
+
+
+#: Morris grid levels when the case gives none (SALib's default)
+MORRIS_LEVELS = 4
+#: bootstrap resamples of SALib's confidence intervals, and their level
+RESAMPLES = 1000
+CONFIDENCE = 0.95
+
+
+def sensitivity_indices(sensitivity, points, values) -> dict:
+    """The indices of one output from its value at every sample point, by SALib's analyzers.
+
+    Parameters
+    ----------
+    sensitivity : SensitivitySpec
+    points : array (n, D)
+        The sample points [SI], in SALib's order (as :func:`sensitivity_samples` gave them).
+    values : array (n,)
+        The output at each point; every one must be finite (the estimators need the whole design).
+
+    Returns
+    -------
+    dict
+        Path -> {mu_star, mu_star_conf, sigma, mu} (Morris; elementary effects per unit of the
+        path's range, the output's unit) or {S1, S1_conf, ST, ST_conf} (Sobol; half-widths of the
+        95 % bootstrap intervals, 1000 resamples, seeded).
+    """
+    import numpy as np
+    from SALib.analyze import morris, sobol
+
+    problem = _problem(sensitivity)
+    x = np.asarray(points, dtype=float)
+    y = np.asarray(values, dtype=float)
+    if sensitivity.method == "morris":
+        found = morris.analyze(problem, x, y, num_resamples=RESAMPLES, conf_level=CONFIDENCE,
+                               num_levels=sensitivity.levels or MORRIS_LEVELS, seed=sensitivity.seed)
+        keys = ("mu_star", "mu_star_conf", "sigma", "mu")
+    else:
+        found = sobol.analyze(problem, y, calc_second_order=False, num_resamples=RESAMPLES, conf_level=CONFIDENCE,
+                              seed=sensitivity.seed)
+        keys = ("S1", "S1_conf", "ST", "ST_conf")
+    return {path: {k: float(found[k][i]) for k in keys} for i, path in enumerate(problem["names"])}
 
 
 def point_base(case: Case) -> Case:
@@ -500,7 +569,35 @@ class SweepResult:
                 "parameters": [{"path": p, "unit": u} for p, u in zip(self.plan.parameters, self.plan.units)],
                 "statistics": {name: _statistics(self.table, name) for name in self.plan.outputs},
                 "failed_points": [{k: clean(v) for k, v in row.items()} for row in self.failed.to_dict("records")],
+                "sensitivity": None if self.sensitivity is None else {
+                    "method": self.plan.sensitivity.method, "samples": self.plan.sensitivity.samples,
+                    "seed": self.plan.sensitivity.seed, "confidence": CONFIDENCE, "resamples": RESAMPLES,
+                    "bounds": {p: list(b) for p, b in self.plan.sensitivity.bounds.items()}, "outputs": self.sensitivity},
                 "notes": list(self.notes)}
+
+    @functools.cached_property
+    def sensitivity(self) -> dict | None:
+        """Output name -> {"indices": path -> indices} or {"indices": None, "note": why}, for a
+        sensitivity sweep (None otherwise). The estimators need every point of SALib's design: a
+        point that did not succeed, or gave no value, leaves the output without indices."""
+        if self.plan.sensitivity is None:
+            return None
+        import numpy as np
+
+        points = np.array(self.plan.points, dtype=float).reshape(len(self.plan.points), len(self.plan.parameters))
+        bad = self.table["status"] != "ok"
+        out = {}
+        for name in self.plan.outputs:
+            values = self.table[name].to_numpy(dtype=float)
+            if bad.any():
+                out[name] = {"indices": None, "note": f"no indices: {int(bad.sum())} of {len(values)} point(s) did not "
+                                                      "succeed, and the estimators need every point of the design"}
+            elif not np.all(np.isfinite(values)):
+                out[name] = {"indices": None, "note": f"no indices: {int((~np.isfinite(values)).sum())} of {len(values)} "
+                                                      "point(s) gave no value, and the estimators need every point"}
+            else:
+                out[name] = {"indices": sensitivity_indices(self.plan.sensitivity, points, values)}
+        return out
 
     def to_pandas(self):
         return self.table.set_index("point")

@@ -1149,11 +1149,22 @@ class MonteCarloSpec:
 
 @dataclass(frozen=True, kw_only=True)
 class SensitivitySpec:
-    """Global sensitivity indices (Morris, Sobol by SALib): not supported yet -- a case that asks
-    for it is refused with this key."""
+    """Global sensitivity indices of each output over uniform bounds of some case paths, by SALib
+    (Herman & Usher 2017): Morris elementary effects (mu*, sigma, Campolongo et al. 2007) or Sobol
+    first-order and total indices (S1, ST: Saltelli 2002/2010 estimators on a scrambled Sobol
+    sequence). The points are SALib's samples, run as any sweep's points (same table, resume)."""
+
+    __example__ = ("{method: sobol, samples: 64, seed: 1, bounds: {model.bodies[load].mass: [5 kg, 20 kg], "
+                   "model.couplings[k_load].stiffness: [5e6 N/m, 2e7 N/m]}}")
 
     method: Literal["morris", "sobol"] = spec("Screening (morris) or variance-based (sobol) indices.")
-    samples: int = spec("Base samples.", minimum=1)
+    samples: int = spec("Morris: trajectories (points: samples x (paths + 1)); sobol: base samples, a power of 2 "
+                        "(points: samples x (paths + 2)).", minimum=2)
+    seed: int = spec("Seed of the sampler and of the bootstrap confidence intervals (the same seed, the same "
+                     "points and indices).", minimum=0)
+    bounds: dict[str, tuple[float, float]] = spec("Case path -> [lower, upper] of its uniform range [SI of the key, "
+                                                  "or with its unit: '5 kg'].", quantity=True)
+    levels: int | None = spec("Morris grid levels (an even number; default 4).", default=None, minimum=2)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -1167,7 +1178,7 @@ class SweepSpec:
 
     parameters: dict[str, SweepParameterSpec] | None = spec("Grid: case path -> its values.", default=None)
     monte_carlo: MonteCarloSpec | None = spec("Random points instead of a grid.", default=None)
-    sensitivity: SensitivitySpec | None = spec("Sensitivity indices instead of a grid (not supported yet).", default=None)
+    sensitivity: SensitivitySpec | None = spec("Sensitivity indices (SALib morris/sobol) instead of a grid.", default=None)
     analyses: tuple[Literal["kinematics", "modal", "reduce", "frequency", "tune", "simulate", "torque_speed",
                             "contact_geometry", "critical_speed"], ...] = spec(
         "Analyses run at every point, with the case's settings of each (or their defaults); compare and identify "

@@ -19,9 +19,6 @@ MAX_POINTS = 1_000_000
 def check_sweep(spec: CaseSpec, ctx: Context) -> None:
     """Record every problem of ``analyses.sweep`` in ``ctx``."""
     sweep = spec.analyses.sweep
-    if sweep.sensitivity is not None:
-        ctx.error(f"{KEY}.sensitivity", "sensitivity indices (SALib morris/sobol) are not supported yet; "
-                                        "give parameters (a grid) or monte_carlo")
     if not sweep.analyses:
         ctx.error(f"{KEY}.analyses", "name at least one analysis each point runs (e.g. [modal, frequency])")
     if len(set(sweep.analyses)) != len(sweep.analyses):
@@ -65,7 +62,37 @@ def check_sweep(spec: CaseSpec, ctx: Context) -> None:
                         ctx.error(where, "relative: true takes bare factors on the case's value (0.9, 1.1), not a unit")
                 elif unit is not None:
                     _check_unit(ctx, where, unit)
+    if sweep.sensitivity is not None:
+        _check_sensitivity(spec, ctx, seen)
     _check_outputs(spec, ctx, seen)
+
+
+def _check_sensitivity(spec: CaseSpec, ctx: Context, seen: dict[str, str]) -> None:
+    sa = spec.analyses.sweep.sensitivity
+    key = f"{KEY}.sensitivity"
+    if not sa.bounds:
+        ctx.error(f"{key}.bounds", "name at least one case path")
+    if sa.method == "sobol" and sa.samples & (sa.samples - 1):
+        ctx.error(f"{key}.samples", f"Sobol sampling needs a power of 2 (its convergence properties), got {sa.samples}; "
+                                    f"e.g. {1 << sa.samples.bit_length()}")
+    if sa.method == "morris" and sa.levels is not None and sa.levels % 2:
+        ctx.error(f"{key}.levels", f"Morris levels must be even (a step of levels / (2 (levels - 1))), got {sa.levels}")
+    if sa.method != "morris" and sa.levels is not None:
+        ctx.error(f"{key}.levels", "levels is a Morris setting; sobol has none")
+    count = len(sa.bounds)
+    points = sa.samples * (count + 1 if sa.method == "morris" else count + 2)
+    if points > MAX_POINTS:
+        ctx.error(f"{key}.samples", f"{points} points, more than the {MAX_POINTS} one sweep runs")
+    for path, pair in sa.bounds.items():
+        where = f"{key}.bounds.{path}"
+        unit = _check_path(spec, ctx, where, path, seen)
+        if pair is None:
+            continue
+        if not pair[0] < pair[1]:
+            ctx.error(where, f"give [lower, upper] with lower < upper, got [{pair[0]:g}, {pair[1]:g}]")
+        if unit is not None:
+            for i in range(2):
+                _check_unit(ctx, f"{where}[{i}]", unit)
 
 
 def _check_path(spec: CaseSpec, ctx: Context, key: str, path: str, seen: dict[str, str]) -> str | None:
