@@ -117,8 +117,27 @@ outputs: {f1: modal.first_flexible.frequency_hz}
 
 
 @pytest.mark.parametrize("sweep, where, words", [
-    ("sensitivity: {method: sobol, samples: 64}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
-     "analyses.sweep.sensitivity", "not supported yet"),
+    ("sensitivity: {method: sobol, samples: 48, seed: 1, bounds: {'model.bodies[load].mass': [5 kg, 20 kg]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity.samples", "a power of 2"),
+    ("sensitivity: {method: sobol, samples: 64, seed: 1, bounds: {'model.bodies[load].mass': [5 N, 20 N]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity.bounds.model.bodies[load].mass[1]", "expected kg"),
+    ("sensitivity: {method: morris, samples: 8, seed: 1, bounds: {'model.bodies[load].mass': [20 kg, 5 kg]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity.bounds.model.bodies[load].mass", "lower < upper"),
+    ("sensitivity: {method: morris, samples: 8, seed: 1, levels: 5, bounds: {'model.bodies[load].mass': [5 kg, 20 kg]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity.levels", "must be even"),
+    ("sensitivity: {method: sobol, samples: 8, seed: 1, levels: 4, bounds: {'model.bodies[load].mass': [5 kg, 20 kg]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity.levels", "a Morris setting"),
+    ("sensitivity: {method: morris, samples: 8, seed: 1, bounds: {'model.bodies[lod].mass': [5 kg, 20 kg]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity.bounds.model.bodies[lod].mass", "no item labelled 'lod'"),
+    ("sensitivity: {method: morris, samples: 8, bounds: {'model.bodies[load].mass': [5 kg, 20 kg]}}\n"
+     "analyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
+     "analyses.sweep.sensitivity", "missing required key 'seed'"),
     ("parameters:\n  model.bodies[lod].mass: {values: [1.0]}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
      "analyses.sweep.parameters.model.bodies[lod].mass", "no item labelled 'lod'"),
     ("parameters:\n  model.bodies[load].mass: {values: [1 N]}\nanalyses: [modal]\noutputs: {f1: modal.first_flexible.frequency_hz}",
@@ -463,3 +482,130 @@ def test_critical_speed_against_conicity_equals_single_runs_and_falls(tmp_path, 
     assert np.all(np.diff(v) < 0) and np.all(np.diff(f) > 0)
     slope = np.polyfit(np.log(conicity), np.log(v), 1)[0]
     assert -0.5 < slope < 0
+
+
+# ------------------------------------------------------------------------------------ sensitivity
+def ishigami(x: np.ndarray, a: float = 7.0, b: float = 0.1) -> np.ndarray:
+    return np.sin(x[:, 0]) + a * np.sin(x[:, 1]) ** 2 + b * x[:, 2] ** 4 * np.sin(x[:, 0])
+
+
+def ishigami_indices(a: float = 7.0, b: float = 0.1) -> tuple[list, list]:
+    """Closed-form S1 and ST of the Ishigami function on [-pi, pi]^3 (Ishigami & Homma 1990;
+    Sobol' & Levitan 1999): V1 = (1 + b pi^4 / 5)^2 / 2, V2 = a^2 / 8, V13 = 8 b^2 pi^8 / 225."""
+    pi = math.pi
+    v = a * a / 8 + b * pi ** 4 / 5 + b * b * pi ** 8 / 18 + 0.5
+    v1, v2, v13 = 0.5 * (1 + b * pi ** 4 / 5) ** 2, a * a / 8, 8 * b * b * pi ** 8 / 225
+    return [v1 / v, v2 / v, 0.0], [(v1 + v13) / v, v2 / v, v13 / v]
+
+
+def test_sobol_indices_of_the_ishigami_function_against_the_closed_form():
+    from mechsim.case.schema import SensitivitySpec
+    from mechsim.sweep import sensitivity_indices, sensitivity_samples
+
+    spec = SensitivitySpec(method="sobol", samples=1024, seed=1, bounds={f"x{i}": (-math.pi, math.pi) for i in range(3)})
+    x = sensitivity_samples(spec)
+    assert x.shape == (1024 * 5, 3)
+    found = sensitivity_indices(spec, x, ishigami(x))
+    s1, st = ishigami_indices()
+    for i, path in enumerate(found):
+        # 1024 base samples: the estimators' error is about 0.01-0.02 (seeds 1-3 stay within 0.025)
+        np.testing.assert_allclose(found[path]["S1"], s1[i], atol=0.03)
+        np.testing.assert_allclose(found[path]["ST"], st[i], atol=0.03)
+        # and the closed form lies inside the 95 % bootstrap interval SALib reports
+        assert abs(found[path]["S1"] - s1[i]) <= found[path]["S1_conf"]
+        assert abs(found[path]["ST"] - st[i]) <= found[path]["ST_conf"]
+
+
+def test_morris_effects_of_a_linear_function_are_its_slopes_times_the_ranges():
+    """f = 2 x0 - 0.5 x1 + 0 x2: every elementary effect is the slope times the range (SALib's
+    effects are per unit of the scaled [0, 1] axis), so mu* = |slope| (hi - lo), sigma = 0."""
+    from mechsim.case.schema import SensitivitySpec
+    from mechsim.sweep import sensitivity_indices, sensitivity_samples
+
+    spec = SensitivitySpec(method="morris", samples=10, seed=4, bounds={"x0": (1.0, 3.0), "x1": (0.0, 10.0), "x2": (-1.0, 1.0)})
+    x = sensitivity_samples(spec)
+    assert x.shape == (10 * 4, 3)
+    found = sensitivity_indices(spec, x, 2.0 * x[:, 0] - 0.5 * x[:, 1])
+    np.testing.assert_allclose([found[p]["mu_star"] for p in found], [4.0, 5.0, 0.0], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose([found[p]["mu"] for p in found], [4.0, -5.0, 0.0], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose([found[p]["sigma"] for p in found], [0.0, 0.0, 0.0], atol=1e-12)
+
+
+SENSITIVITY = """
+sensitivity:
+  method: morris
+  samples: 4
+  seed: 11
+  bounds:
+    model.couplings[k_structure].stiffness: [5e8 N/m, 2e9 N/m]
+    model.bodies[load].mass: [5 kg, 20 kg]
+analyses: [modal]
+outputs: {f1: modal.first_flexible.frequency_hz}
+"""
+
+
+def test_sensitivity_plan_is_seeded():
+    one, two = plan_sweep(axis_case(SENSITIVITY)), plan_sweep(axis_case(SENSITIVITY))
+    assert one.kind == "sensitivity" and one.units == ("N/m", "kg") and len(one.points) == 4 * 3
+    assert one.points == two.points and one.digest == two.digest
+    other = plan_sweep(axis_case(SENSITIVITY.replace("seed: 11", "seed: 12")))
+    assert other.points != one.points and other.digest != one.digest
+    k = np.array([p[0] for p in one.points])
+    assert k.min() >= 5e8 and k.max() <= 2e9
+
+
+def test_morris_sweep_of_the_first_mode_against_the_lumped_formula(tmp_path, threads_client):
+    """The points run as a sweep; mu* of f1 against the effects of f1 = sqrt(k / (m_structure +
+    m_secondary)) / 2 pi at the same points (rtol 2e-3 as the lumped formula's own error); the
+    load mass (10.8 kg under 3899 kg) has an effect three orders smaller."""
+    plan = plan_sweep(axis_case(SENSITIVITY))
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    assert set(result.table["status"]) == {"ok"}
+    found = result.sensitivity["f1"]["indices"]
+    k = np.array([p[0] for p in plan.points])
+    lumped = np.sqrt(k / (3667.0 + 232.0)) / (2 * math.pi)
+    effects = []
+    for start in range(0, len(k), 3):  # a trajectory: 3 points, each step moves one path by the Morris step
+        for j in range(start, start + 2):
+            if k[j + 1] != k[j]:
+                step = (k[j + 1] - k[j]) / (2e9 - 5e8)  # on the [0, 1] axis: +-levels/(2(levels-1)) = +-2/3
+                np.testing.assert_allclose(abs(step), 2 / 3, rtol=1e-12)
+                effects.append((lumped[j + 1] - lumped[j]) / step)
+    assert len(effects) == 4
+    np.testing.assert_allclose(found["model.couplings[k_structure].stiffness"]["mu_star"], np.mean(np.abs(effects)), rtol=2e-3)
+    assert found["model.bodies[load].mass"]["mu_star"] < 1e-3 * found["model.couplings[k_structure].stiffness"]["mu_star"]
+    document = result.to_dict()["sensitivity"]
+    assert document["method"] == "morris" and document["outputs"]["f1"]["indices"] == found
+    json.dumps(document)
+    from mechsim.report.render import write_sweep_report
+
+    write_sweep_report(result, tmp_path / "report.html")
+    html = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "Sensitivity indices (morris)" in html and "morris indices with their bootstrap intervals" in html
+    section = html[html.index("Sensitivity indices (morris)"):]
+    assert "<svg" in section and "no indices" not in section
+
+
+def test_a_failed_point_leaves_no_indices(tmp_path, threads_client, monkeypatch):
+    from mechsim import pipeline
+
+    modal = pipeline.ANALYSES["modal"]
+    plan = plan_sweep(axis_case(SENSITIVITY))
+    doomed = plan.points[5][1]
+
+    def flaky(case, system, spec, earlier):
+        if case.spec.model.bodies[4].mass == doomed:
+            raise ZeroDivisionError("a division in a point")
+        return modal(case, system, spec, earlier)
+
+    monkeypatch.setitem(pipeline.ANALYSES, "modal", flaky)
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    bad = int((result.table["status"] != "ok").sum())
+    assert bad >= 1
+    found = result.sensitivity["f1"]
+    assert found["indices"] is None and f"{bad} of 12 point(s) did not succeed" in found["note"]
+    from mechsim.report.render import write_sweep_report
+
+    write_sweep_report(result, tmp_path / "report.html")
+    html = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "no indices" in html and "the estimators need every point" in html

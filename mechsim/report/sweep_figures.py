@@ -1,8 +1,9 @@
 """Figures of the sweep section of the report (``mechsim sweep``): each output over one parameter
 (a line), over two (a heat map on the grid), or its distribution over Monte Carlo points (a
-histogram with the 5 %, 50 % and 95 % quantiles). Points that did not succeed have no value and
+histogram with the 5 %, 50 % and 95 % quantiles), or its sensitivity indices (bars with their
+bootstrap intervals: Morris mu* and sigma, Sobol S1 and ST; none when a point failed). Points that did not succeed have no value and
 are left blank (heat map) or out (line, histogram); the failed-points table of the section lists
-them. Every number drawn is a cell of the sweep table.
+them. Every number drawn is a cell of the sweep table or an index of ``SweepResult.sensitivity``.
 """
 
 from __future__ import annotations
@@ -37,7 +38,11 @@ def sweep_figures(result) -> dict:
     is the result then)."""
     plan, table = result.plan, result.table
     out = {}
-    if plan.kind == "monte_carlo":
+    if plan.kind == "sensitivity":
+        for name, found in result.sensitivity.items():
+            if found["indices"] is not None:
+                out[name] = sensitivity_bars(found["indices"], plan.sensitivity.method, name, plan.outputs[name])
+    elif plan.kind == "monte_carlo":
         for name in plan.outputs:
             out[name] = histogram(table, name, plan.outputs[name])
     elif len(plan.parameters) == 1:
@@ -118,3 +123,38 @@ def histogram(table, name: str, path: str):
     axes.set_ylabel("points")
     axes.set_title(f"{name} = {path} ({values.size} points with a value)")
     return figure
+
+
+def sensitivity_bars(indices: dict, method: str, name: str, path: str):
+    """One group of bars per case path: Morris mu* (with its bootstrap interval) and sigma, in the
+    output's unit per range of the path; Sobol S1 and ST (with their intervals), fractions of the
+    output's variance."""
+    paths = list(indices)
+    height = min(1.2 + 0.45 * len(paths), 8.0)
+    figure = free_figure(WIDTH, height)
+    axes = figure.subplots()
+    y = np.arange(len(paths))
+    if method == "morris":
+        pairs = (("mu_star", "mu_star_conf", "mu* (mean |elementary effect|)"), ("sigma", None, "sigma (spread)"))
+        unit = f"{name} per range of the path"
+    else:
+        pairs = (("S1", "S1_conf", "S1 (first order)"), ("ST", "ST_conf", "ST (total)"))
+        unit = "fraction of the variance"
+    width = 0.38
+    for i, (key, conf, label) in enumerate(pairs):
+        values = [indices[p][key] for p in paths]
+        errors = [indices[p][conf] for p in paths] if conf else None
+        axes.barh(y + (i - 0.5) * width, values, height=width, xerr=errors, capsize=2,
+                  color=(COLOURS["full"], COLOURS["reduced"])[i], label=label)
+    axes.set_yticks(y, [_short(p) for p in paths], fontsize=7)
+    axes.invert_yaxis()
+    axes.axvline(0.0, color="#808080", linewidth=0.6)
+    axes.set_xlabel(unit)
+    axes.legend(fontsize=7, loc="lower right")
+    axes.set_title(f"{name} = {path}: {method} indices, 95 % bootstrap intervals")
+    return figure
+
+
+def _short(path: str, limit: int = 34) -> str:
+    """A case path short enough for a tick label (its end, where the names differ)."""
+    return path if len(path) <= limit else "..." + path[-(limit - 3):]
