@@ -294,7 +294,7 @@ def write_outputs(result: CaseResult, output_dir: str | os.PathLike, *, pdf: boo
 
 
 def plan_sweep(case: Case | str | os.PathLike) -> SweepPlan:
-    """The points of the case's ``analyses.sweep`` (grid or Monte Carlo), validated."""
+    """The points of the case's ``analyses.sweep`` (grid, Monte Carlo or SALib's sensitivity design), validated."""
     from .sweep import plan_sweep as plan
 
     return plan(_case(case))

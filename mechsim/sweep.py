@@ -1,7 +1,9 @@
 """Parameter studies (``mechsim sweep``): one case run at many points on Dask workers.
 
 A sweep is the ``analyses.sweep`` section of a case: a grid (every combination of the values of
-some case paths) or Monte Carlo points (each path drawn from a seeded distribution). Each point
+some case paths), Monte Carlo points (each path drawn from a seeded distribution), or SALib's
+seeded Morris or Sobol design over uniform bounds, whose outputs then get SALib's sensitivity
+indices (:attr:`SweepResult.sensitivity`; none for an output when a point of the design failed). Each point
 is the parsed case with its values substituted by :func:`mechsim.case.paths.set_values` -- no
 YAML is read again, and the substituted case is validated as a loaded one (a point whose case is
 invalid is recorded as bad input with its path and value, it does not stop the sweep). A point

@@ -16,6 +16,7 @@ Examples:
   mechsim sweep cases/sweep_5m4s_stiffness.yaml -o output/stiffness --workers 2
   mechsim sweep cases/sweep_5m4s_stiffness.yaml --resume          # after an interruption
   mechsim sweep cases/robust_5m4s_axis.yaml --scheduler tcp://10.0.0.5:8786 --json
+  mechsim sweep cases/sensitivity_5m4s_axis.yaml --workers 2    # Sobol indices (SALib) in summary.json
 Writes DIR/sweep.parquet (one row per point: point, one column per parameter path [SI], one per
 output, status, message, wall_time_s), DIR/chunks/ (the rows as they came, for --resume),
 DIR/sweep.json, DIR/summary.json and DIR/report.html. Exit code (as mechsim batch, the most severe

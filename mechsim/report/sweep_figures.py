@@ -130,7 +130,7 @@ def sensitivity_bars(indices: dict, method: str, name: str, path: str):
     output's unit per range of the path; Sobol S1 and ST (with their intervals), fractions of the
     output's variance."""
     paths = list(indices)
-    height = min(1.2 + 0.45 * len(paths), 8.0)
+    height = min(1.5 + 0.45 * len(paths), 8.0)
     figure = free_figure(WIDTH, height)
     axes = figure.subplots()
     y = np.arange(len(paths))
@@ -150,7 +150,7 @@ def sensitivity_bars(indices: dict, method: str, name: str, path: str):
     axes.invert_yaxis()
     axes.axvline(0.0, color="#808080", linewidth=0.6)
     axes.set_xlabel(unit)
-    axes.legend(fontsize=7, loc="lower right")
+    figure.legend(fontsize=7, loc="outside lower center", ncols=2)
     axes.set_title(f"{name} = {path}: {method} indices, 95 % bootstrap intervals")
     return figure
 
