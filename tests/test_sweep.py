@@ -609,3 +609,35 @@ def test_a_failed_point_leaves_no_indices(tmp_path, threads_client, monkeypatch)
     write_sweep_report(result, tmp_path / "report.html")
     html = (tmp_path / "report.html").read_text(encoding="utf-8")
     assert "no indices" in html and "the estimators need every point" in html
+
+
+def lumped_sobol(k: tuple[float, float], m: tuple[float, float], m_other: float) -> tuple[float, float]:
+    """Closed-form first-order indices of f = sqrt(k) / sqrt(m + m_other) / 2 pi for independent
+    k ~ U(k), m ~ U(m): f = g(k) h(m), V_k = Var g (E h)^2, V_m = Var h (E g)^2,
+    V = E g^2 E h^2 - (E g E h)^2 (the constant 1 / 2 pi cancels); with two factors the total
+    index of one is 1 - S1 of the other. Returns (S1 of k, S1 of m)."""
+    (a, b), (c, d) = k, m
+    eg = 2 / 3 * (b ** 1.5 - a ** 1.5) / (b - a)
+    eg2 = (a + b) / 2
+    eh = 2 * (math.sqrt(d + m_other) - math.sqrt(c + m_other)) / (d - c)
+    eh2 = math.log((d + m_other) / (c + m_other)) / (d - c)
+    v = eg2 * eh2 - (eg * eh) ** 2
+    return (eg2 - eg ** 2) * eh ** 2 / v, (eh2 - eh ** 2) * eg ** 2 / v
+
+
+@pytest.mark.slow
+def test_sobol_sweep_of_the_first_mode_against_the_closed_form(tmp_path, threads_client):
+    """A Sobol sweep of the 5M4S first mode over the structure's stiffness and mass: S1 of each
+    against the closed form of the lumped f1 = sqrt(k / (m_structure + m_secondary)) / 2 pi."""
+    text = SENSITIVITY.replace("method: morris", "method: sobol").replace("samples: 4", "samples: 256").replace(
+        "model.bodies[load].mass: [5 kg, 20 kg]", "model.bodies[structure].mass: [2500 kg, 5000 kg]")
+    plan = plan_sweep(axis_case(text))
+    assert len(plan.points) == 256 * 4
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    assert set(result.table["status"]) == {"ok"}
+    found = result.sensitivity["f1"]["indices"]
+    s_k, s_m = lumped_sobol((5e8, 2e9), (2500.0, 5000.0), 232.0)
+    got = found["model.couplings[k_structure].stiffness"], found["model.bodies[structure].mass"]
+    np.testing.assert_allclose([got[0]["S1"], got[1]["S1"]], [s_k, s_m], atol=0.03)
+    np.testing.assert_allclose([got[0]["ST"], got[1]["ST"]], [1 - s_m, 1 - s_k], atol=0.03)
+    print("sobol f1:", [(g["S1"], g["S1_conf"], g["ST"], g["ST_conf"]) for g in got], "closed form:", s_k, s_m)
