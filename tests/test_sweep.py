@@ -641,3 +641,15 @@ def test_sobol_sweep_of_the_first_mode_against_the_closed_form(tmp_path, threads
     np.testing.assert_allclose([got[0]["S1"], got[1]["S1"]], [s_k, s_m], atol=0.03)
     np.testing.assert_allclose([got[0]["ST"], got[1]["ST"]], [1 - s_m, 1 - s_k], atol=0.03)
     print("sobol f1:", [(g["S1"], g["S1_conf"], g["ST"], g["ST_conf"]) for g in got], "closed form:", s_k, s_m)
+
+
+def test_a_resumed_sensitivity_sweep_runs_only_the_missing_points(tmp_path, threads_client):
+    plan = plan_sweep(axis_case(SENSITIVITY))
+    first = run_sweep(plan, tmp_path / "out", client=threads_client, chunk_rows=4, chunk_seconds=600.0)
+    parts = sorted((tmp_path / "out" / "chunks").glob("part-*.parquet"))
+    assert len(parts) == 3  # 12 rows in chunks of 4
+    lost = set(int(p) for p in pd.read_parquet(parts[-1])["point"])
+    parts[-1].unlink()
+    again = run_sweep(plan, tmp_path / "out", client=threads_client, resume=True)
+    assert set(again.run_points) == lost and len(again.table) == 12
+    assert again.sensitivity == first.sensitivity  # the same numbers at every point, so the same indices
