@@ -653,3 +653,31 @@ def test_a_resumed_sensitivity_sweep_runs_only_the_missing_points(tmp_path, thre
     again = run_sweep(plan, tmp_path / "out", client=threads_client, resume=True)
     assert set(again.run_points) == lost and len(again.table) == 12
     assert again.sensitivity == first.sensitivity  # the same numbers at every point, so the same indices
+
+
+@pytest.mark.slow
+def test_sensitivity_report_prints_inside_the_page(tmp_path, threads_client):
+    """The sensitivity section (indices tables with long case paths, the bar charts) laid out by
+    WeasyPrint: no box past the content area, every figure in the document."""
+    from mechsim.pipeline import CaseResult
+    from mechsim.report.render import build_figures, layout_pdf, render_html
+
+    from .test_report_layout import boxes_outside, figure_images
+
+    text = SENSITIVITY.replace("samples: 4", "samples: 2").replace(
+        "    model.bodies[load].mass: [5 kg, 20 kg]\n",
+        "    model.bodies[load].mass: [5 kg, 20 kg]\n    model.bodies[structure].mass: [3000 kg, 4000 kg]\n"
+        "    model.couplings[k_sensor].stiffness: [3e8 N/m, 4.5e8 N/m]\n"
+        "    model.couplings[k_load].stiffness: [8e6 N/m, 1.2e7 N/m]\n").replace(
+        "outputs: {f1: modal.first_flexible.frequency_hz}",
+        "outputs: {f1: modal.first_flexible.frequency_hz, f3: 'modal.modes[3].frequency_hz'}")
+    plan = plan_sweep(axis_case(text))
+    assert len(plan.points) == 2 * 6
+    result = run_sweep(plan, tmp_path / "out", client=threads_client)
+    assert all(v["indices"] is not None for v in result.sensitivity.values())
+    case_result = CaseResult(case=plan.case, system=None, results={"sweep": result})
+    figures = build_figures(case_result)
+    assert sorted(figures) == ["sweep_f1", "sweep_f3"]
+    document = layout_pdf(render_html(case_result, figures))
+    assert boxes_outside(document) == []
+    assert figure_images(document) == 2
