@@ -34,6 +34,8 @@ import io
 import itertools
 import json
 import math
+import signal
+import threading
 import time
 import traceback
 import uuid
@@ -805,8 +807,17 @@ def _execute(client, plan: SweepPlan, todo: list[int], table: ChunkedTable, coun
     resubmitted = 0
     last_flush = last_say = time.perf_counter()
     total = len(plan.points)
+    # Ctrl-C (SIGINT) is noted and acted on here, between two finished points: left to Python's
+    # default handler, the KeyboardInterrupt can land inside the Dask client's waiting and be lost
+    # (a sweep interrupted after its first point then ran to the end and exited 0)
+    interrupted = []
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.append(signum))
     try:
         for future, outcome in queue:
+            if interrupted:
+                raise KeyboardInterrupt  # the pending points are cancelled below
             index = futures.pop(future)
             try:
                 if future.status != "finished":  # run_point raises nothing: the task itself was lost
@@ -848,4 +859,7 @@ def _execute(client, plan: SweepPlan, todo: list[int], table: ChunkedTable, coun
         for other in futures:
             other.cancel()
         raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
     return rows, resubmitted
