@@ -37,6 +37,7 @@ sys.path.insert(0, str(ROOT))
 import mechsim  # noqa: E402
 from mechsim.case.checks import headers_read_once  # noqa: E402
 from mechsim.identification import idim_ls, records  # noqa: E402
+from _timing import best_of  # noqa: E402
 
 CASE = ROOT / "cases" / "emps_identify.yaml"
 DATA = ROOT / "cases" / "data" / "DATA_EMPS.mat"
@@ -66,14 +67,6 @@ def plain_idim_ls(record) -> np.ndarray:
     std = np.sqrt(e @ e / (yd.size - 4) * np.diag(np.linalg.inv(wd.T @ wd)))
     return np.array([theta, std]), np.linalg.cond(wd)
 
-
-def best_of(repeat: int, action):
-    times, value = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        value = action()
-        times.append(time.perf_counter() - start)
-    return min(times), value
 
 
 def main() -> None:

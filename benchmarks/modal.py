@@ -17,6 +17,7 @@ import scipy.linalg
 
 from mechsim.analysis.modal import modal_analysis
 from mechsim.models.linear import SecondOrderModel
+from _timing import best_of  # noqa: E402
 
 
 def chain(n: int, seed: int = 1) -> SecondOrderModel:
@@ -65,14 +66,6 @@ def free_chain_row(n: int, repeat: int) -> None:
           f"rigid-body modes {result.rigid_body_modes}   max rel. difference to the closed form {error:.1e}")
     print(f"  damped: {result.damped_method}")
 
-
-def best_of(repeat: int, action):
-    times, value = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        value = action()
-        times.append(time.perf_counter() - start)
-    return min(times), value
 
 
 def main() -> None:

@@ -45,6 +45,7 @@ import mechsim  # noqa: E402
 from mechsim.case.paths import set_values  # noqa: E402
 from mechsim.pipeline import run_case  # noqa: E402
 from mechsim.sweep import plan_sweep, run_point, run_sweep  # noqa: E402
+from _timing import best_of as best  # noqa: E402
 
 AXIS = (ROOT / "cases" / "sicomat_5m4s_axis.yaml").read_text(encoding="utf-8").split("\nanalyses:")[0]
 
@@ -66,14 +67,6 @@ analyses:
       gm_speed: frequency.speed.gain_margin_db
 """ if "frequency" in analyses else "")
 
-
-def best(repeat: int, task):
-    times, value = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        value = task()
-        times.append(time.perf_counter() - start)
-    return min(times), value
 
 
 def warm_client(workers: int, plan):

@@ -24,6 +24,17 @@ from ..errors import AnalysisError, ModelError
 from ..models.trajectory import Constant
 
 
+
+def signals_frame(time: np.ndarray, signals):
+    """Named signals as a DataFrame: one column ``"name [unit]"`` per signal (objects with
+    ``name``, ``unit`` and ``values``), indexed by ``"time [s]"``."""
+    import pandas as pd
+
+    data = {"time [s]": time}
+    for signal in signals:
+        data[f"{signal.name} [{signal.unit}]"] = signal.values
+    return pd.DataFrame(data).set_index("time [s]")
+
 @dataclass(frozen=True, eq=False)
 class Signal:
     """One named signal: SI ``unit``, ``values`` on the result's time base, what it is."""
@@ -110,12 +121,7 @@ class SimulationResult:
 
     def to_pandas(self):
         """One column ``"name [unit]"`` per signal, indexed by ``"time [s]"``."""
-        import pandas as pd
-
-        data = {"time [s]": self.time}
-        for signal in self.signals.values():
-            data[f"{signal.name} [{signal.unit}]"] = signal.values
-        return pd.DataFrame(data).set_index("time [s]")
+        return signals_frame(self.time, self.signals.values())
 
     def to_dict(self) -> dict:
         return {

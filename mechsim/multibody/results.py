@@ -94,12 +94,9 @@ class MultibodyResult:
         return (self.time[-1] - self.time[0]) / wall if wall > 0 else math.inf
 
     def to_pandas(self):
-        import pandas as pd
+        from ..analysis.simulate import signals_frame
 
-        data = {"time [s]": self.time}
-        for signal in self.signals.values():
-            data[f"{signal.name} [{signal.unit}]"] = signal.values
-        return pd.DataFrame(data).set_index("time [s]")
+        return signals_frame(self.time, self.signals.values())
 
     def to_dict(self) -> dict:
         return {
